@@ -1,0 +1,42 @@
+# The two commands a new user types: `make demo` and `make test`.
+PYTHON ?= python3.11
+VENV   := .venv
+BIN    := $(VENV)/bin
+STAMP  := $(VENV)/.installed
+DECK   ?= decks/dam_break_2d.k
+OUT    ?= out
+
+export NUMBA_CACHE_DIR := $(CURDIR)/.numba_cache
+
+.PHONY: install demo test test-fast bench paraview clean studies validate chart
+
+install: $(STAMP)
+
+$(STAMP): pyproject.toml
+	@command -v $(PYTHON) >/dev/null 2>&1 || { echo "error: $(PYTHON) not found (set PYTHON=...)"; exit 1; }
+	test -d $(VENV) || $(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --upgrade pip
+	$(BIN)/python -m pip install --quiet -e '.[test]'
+	touch $(STAMP)
+
+# Debian's ParaView gives the tests a real `pvpython` to open our output with.
+paraview:
+	@command -v pvpython >/dev/null 2>&1 || { \
+	  echo "installing Debian's paraview (for pvpython)"; \
+	  (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq paraview >/dev/null) \
+	  || echo "warning: could not install paraview; the ParaView test will fail"; }
+
+demo: install
+	$(BIN)/sphdyna run $(DECK) --out $(OUT)
+
+test: install paraview
+	$(BIN)/python -m pytest -q tests
+
+test-fast: install
+	$(BIN)/python -m pytest -q -m "not slow" tests
+
+bench: install
+	$(BIN)/python -m bench
+
+clean:
+	rm -rf $(VENV) .numba_cache out build *.egg-info

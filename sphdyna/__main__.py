@@ -1,0 +1,3 @@
+from sphdyna.cli import main
+
+main()
