@@ -1,0 +1,147 @@
+"""Command line: `sphdyna run DECK --out DIR` and `sphdyna check DECK [--json]`.
+
+Only wiring: deck -> model -> engine -> io. Every failure is one line on stderr and a
+non-zero exit code (2 bad input, 3 the run failed, 130 interrupted, 1 internal error);
+set SPHDYNA_DEBUG=1 to see a traceback instead.
+"""
+from __future__ import annotations
+
+import json
+import os
+import sys
+
+import click
+
+from .model.errors import InputError
+
+EXIT_INPUT, EXIT_RUN, EXIT_INTERRUPT, EXIT_INTERNAL = 2, 3, 130, 1
+
+
+def _fail(msg, code):
+    click.echo(f"sphdyna: error: {msg}", err=True)
+    sys.exit(code)
+
+
+def _guard(fn):
+    def wrapper(*a, **k):
+        from .engine.errors import RunError
+        try:
+            return fn(*a, **k)
+        except InputError as exc:
+            _fail(str(exc), EXIT_INPUT)
+        except RunError as exc:
+            _fail(str(exc), EXIT_RUN)
+        except KeyboardInterrupt:
+            _fail("interrupted; the states written so far are complete and readable",
+                  EXIT_INTERRUPT)
+        except (SystemExit, click.exceptions.Exit):
+            raise
+        except Exception as exc:  # never a traceback for the user
+            if os.environ.get("SPHDYNA_DEBUG"):
+                raise
+            _fail(f"internal error: {type(exc).__name__}: {exc} (SPHDYNA_DEBUG=1 shows "
+                  "where)", EXIT_INTERNAL)
+    wrapper.__name__ = fn.__name__
+    wrapper.__doc__ = fn.__doc__
+    return wrapper
+
+
+def _overrides(params):
+    out = {}
+    for item in params:
+        if "=" not in item:
+            raise InputError(f"-p expects NAME=VALUE, got {item!r}")
+        name, value = item.split("=", 1)
+        out[name.strip()] = value.strip()
+    return out
+
+
+def _read(deck, params, for_run):
+    from .deck import read_deck
+    if not os.path.exists(deck):
+        raise InputError("no such file", file=deck)
+    return read_deck(deck, overrides=_overrides(params), for_run=for_run)
+
+
+@click.group(context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(package_name="sphdyna")
+def main():
+    """sphdyna: SPH simulations from LS-DYNA-style keyword decks."""
+
+
+def part_h0(scene):
+    """h0 per part id, computed by the engine's grid exactly as a run does."""
+    import numpy as np
+    from .engine.smoothing import initial_h
+    pts = scene.particles()
+    if pts.nid.size == 0:
+        return {}
+    pids = np.unique(pts.pid)
+    idx = np.searchsorted(pids, pts.pid)
+    dim = 2 if scene.sph.idim == 2 else 3
+    x = np.ascontiguousarray(pts.x[:, :dim])
+    cslh = np.array([scene.sections[scene.parts[int(p)].secid].cslh for p in pids])
+    sphini = np.array([scene.sections[scene.parts[int(p)].secid].sphini for p in pids])
+    h0 = initial_h(x, idx.astype(np.int64), cslh, sphini)
+    return {int(p): float(h) for p, h in zip(pids, h0)}
+
+
+@main.command()
+@click.argument("deck", type=click.Path(dir_okay=False))
+@click.option("--json", "as_json", is_flag=True, help="print one JSON object")
+@click.option("-p", "params", multiple=True, metavar="NAME=VALUE",
+              help="override a *PARAMETER")
+@_guard
+def check(deck, as_json, params):
+    """Read and validate DECK and print a summary."""
+    from .model.summary import scene_summary
+    scene = _read(deck, params, for_run=False)
+    summary = scene_summary(scene)
+    h0 = part_h0(scene)
+    for p in summary["parts"]:
+        p["h0"] = h0.get(p["pid"])
+    summary["warnings"] = list(scene.warnings)
+    if as_json:
+        click.echo(json.dumps(summary, sort_keys=True))
+        return
+    for w in scene.warnings:
+        click.echo(f"warning: {w}", err=True)
+    click.echo(f"title:       {summary['title']}")
+    click.echo(f"dimension:   {summary['dimension']}D")
+    click.echo(f"end time:    {summary['end_time']}")
+    click.echo(f"output every {summary.get('output_interval')}")
+    for p in summary["parts"]:
+        click.echo(f"part {p['pid']} {p['title']!r}: {p['particles']} particles, mass "
+                   f"{p['mass']:.6g}, CSLH={p['cslh']:g} HMIN={p['hmin']:g} HMAX={p['hmax']:g} "
+                   f"SPHINI={p['sphini']:g} -> h0={p['h0']:.6g}" if p["h0"] is not None else
+                   f"part {p['pid']} {p['title']!r}: no particles")
+
+
+@main.command()
+@click.argument("deck", type=click.Path(dir_okay=False))
+@click.option("--out", "out_dir", default=None, type=click.Path(file_okay=False),
+              help="output folder (default: out/<deck stem>)")
+@click.option("-p", "params", multiple=True, metavar="NAME=VALUE",
+              help="override a *PARAMETER")
+@click.option("--end-time", type=float, default=None, help="override ENDTIM")
+@click.option("--user-h", default=None, metavar="MODULE:FUNCTION",
+              help="smoothing-length function for *SECTION_SPH_USER parts")
+@click.option("-q", "--quiet", is_flag=True, help="warnings and errors only")
+@_guard
+def run(deck, out_dir, params, end_time, user_h, quiet):
+    """Run DECK and write a VTU time series (+ PVD) and a glstat CSV."""
+    from . import runner
+    from .engine import setup
+    scene = _read(deck, params, for_run=True)
+    log = runner.Log(quiet=quiet)
+    for w in scene.warnings:
+        log.warn(w)
+    stem = os.path.splitext(os.path.basename(deck))[0]
+    out_dir = out_dir or os.path.join("out", stem)
+    cfg, st = setup.build(scene, user_h=user_h)
+    runner.run(cfg, st, out_dir, stem, log, end_time=end_time)
+    log.info(f"wrote {os.path.join(out_dir, stem + '.pvd')}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,473 @@
+"""The one interpreter of keyword declarations: deck text in, Scene out."""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+import re
+
+import numpy as np
+
+from sphdyna.model.errors import InputError
+from sphdyna.model.scene import Scene
+
+from . import expr
+from .cards import Card, F, Keyword
+from .keywords import KEYWORDS, FieldProblem, is_output_only
+from .numbers import parse_float, parse_int
+from .source import Block, include_names, load_text, split_blocks
+from .table import read_table
+
+CONTROL = {"KEYWORD", "TITLE", "END", "INCLUDE", "PARAMETER", "PARAMETER_EXPRESSION"}
+_PARAM_TYPES = {"R": float, "I": int, "C": str}
+_USER_H = re.compile(r"^\$\s*sphdyna:\s*user_h\s*=\s*(\S+)\s*$", re.I)
+
+
+def effective_width(width: int, long: bool, i10: bool) -> int:
+    """LONG widens every field narrower than 20 to 20; I10 every field narrower than 10 to 10."""
+    if long and width < 20:
+        return 20
+    if i10 and width < 10:
+        return 10
+    return width
+
+
+@dataclasses.dataclass
+class _Format:
+    long: bool = False
+    i10: bool = False
+
+
+class DeckReader:
+    def __init__(self, path, overrides=None):
+        self.path = str(path)
+        self.overrides = {k.upper(): (k, str(v)) for k, v in (overrides or {}).items()}
+        self.used_overrides: set[str] = set()
+        self.params: dict[str, object] = {}       # upper-case name -> value
+        self.param_names: dict[str, str] = {}     # upper-case name -> name as first written
+        self.fmt = _Format()
+        self.title = ""
+        self.ignored: list[str] = []
+        self.user_h = None
+        self.files: list[str] = []
+        self.singles: dict[str, object] = {}
+        self.dicts: dict[str, dict] = {}
+        self.lists: dict[str, list] = {}
+        self.tables: dict[str, list] = {}
+        self.values: dict[str, object] = {}
+        self.first_seen: dict = {}
+        self.nkeywords = 0
+
+    # ------------------------------------------------------------ files and blocks
+
+    def read(self) -> Scene:
+        self._read_file(self.path, chain=(), at=None)
+        if self.nkeywords == 0:
+            raise InputError("empty deck: no keywords found", file=self.path, line=1)
+        for key, (name, _value) in self.overrides.items():
+            if key not in self.used_overrides:
+                raise InputError(f"parameter override {name!r} is not defined by any "
+                                 "*PARAMETER in the deck", file=self.path, line=1)
+        return self._scene()
+
+    def _file_index(self, path):
+        if path not in self.files:
+            self.files.append(path)
+        return self.files.index(path)
+
+    def _read_file(self, path, chain, at):
+        real = os.path.realpath(path)
+        if real in chain:
+            cycle = " -> ".join([os.path.basename(c) for c in chain] + [os.path.basename(path)])
+            raise InputError(f"include cycle: {cycle}", file=at[0], line=at[1],
+                             keyword="INCLUDE", field="filename")
+        text = load_text(path, at)
+        blocks, directives = split_blocks(text, path)
+        for d in directives:
+            self._directive(d)
+        for block in blocks:
+            self.nkeywords += 1
+            if block.name == "END":
+                return
+            if block.name == "INCLUDE":
+                for name, ln in include_names(block):
+                    target = name if os.path.isabs(name) else \
+                        os.path.normpath(os.path.join(os.path.dirname(path), name))
+                    self._read_file(target, chain + (real,), (path, block.line, "INCLUDE"))
+                continue
+            self._block(block)
+
+    def _directive(self, d):
+        mt = _USER_H.match(d.text.strip())
+        if mt:
+            spec = mt.group(1)
+            if ":" not in spec:
+                raise InputError(f"user_h must be module:function, got {spec!r}",
+                                 file=d.file, line=d.line)
+            self.user_h = spec
+            return
+        raise InputError(f"unknown sphdyna directive {d.text.strip()!r} "
+                         "(known: '$ sphdyna: user_h = module:function')",
+                         file=d.file, line=d.line)
+
+    # ------------------------------------------------------------ one keyword
+
+    def _lookup(self, name):
+        kw = KEYWORDS.get(name)
+        if kw is not None:
+            return kw, False, False
+        if name.endswith("_TITLE"):
+            kw = KEYWORDS.get(name[:-6])
+            if kw is not None and kw.title_option:
+                return kw, True, False
+        if name.endswith("_ID"):
+            kw = KEYWORDS.get(name[:-3])
+            if kw is not None and kw.id_option:
+                return kw, False, True
+        return None, False, False
+
+    def _block(self, block: Block):
+        name = block.name
+        if name == "KEYWORD":
+            return self._keyword_options(block)
+        if name == "TITLE":
+            self.title = block.rows[0].strip() if block.rows else ""
+            return
+        if name in ("PARAMETER", "PARAMETER_EXPRESSION"):
+            return self._parameters(block)
+        kw, title, has_id = self._lookup(name)
+        if kw is None:
+            if is_output_only(name):
+                self.ignored.append(f"*{name} ({block.file}:{block.line})")
+                return
+            raise InputError("keyword not supported by sphdyna; it would change the physics, "
+                             "so the deck cannot be run as written",
+                             file=block.file, line=block.line, keyword=name)
+        fmt = _Format(long=(self.fmt.long or block.suffix == "+") and block.suffix != "-",
+                      i10=self.fmt.i10 or block.suffix == "%")
+        for values in self._interpret(kw, block, title, has_id, fmt):
+            self._store(kw, block, values)
+
+    def _keyword_options(self, block):
+        for tok in block.options:
+            if "=" not in tok:
+                continue  # memory size and the like mean nothing here
+            key, _, val = tok.partition("=")
+            key, val = key.upper(), val.upper()
+            if key == "LONG":
+                if val not in ("Y", "S", "N"):
+                    raise InputError(f"LONG={val}: expected Y, S or N", file=block.file,
+                                     line=block.line, keyword="KEYWORD", field="LONG")
+                # PRIMER and pydyna both read LONG=S decks in standard width
+                self.fmt.long = val == "Y"
+            elif key == "I10":
+                if val not in ("Y", "N"):
+                    raise InputError(f"I10={val}: expected Y or N", file=block.file,
+                                     line=block.line, keyword="KEYWORD", field="I10")
+                self.fmt.i10 = val == "Y"
+
+    def _interpret(self, kw: Keyword, block: Block, title, has_id, fmt):
+        rows, lines = block.rows, block.rowlines
+        pos = 0
+        base = dict(kw.extra)
+        if title:
+            if not rows:
+                raise self._err(block, None, "the _TITLE option needs a title line", None, kw)
+            base["title"] = rows[0].strip()
+            pos = 1
+        if has_id:
+            id_card = Card((F(kw.id_fields[0], 10, int, 0), F(kw.id_fields[1], 70, str, "")))
+            pos = self._cards(kw, (id_card,), block, pos, base, fmt)
+        if kw.repeat:
+            out = []
+            while pos < len(rows):
+                if not rows[pos].strip():
+                    pos += 1
+                    continue
+                values = dict(base)
+                pos = self._cards(kw, kw.cards, block, pos, values, fmt)
+                out.append(values)
+            return out
+        values = dict(base)
+        pos = self._cards(kw, kw.cards, block, pos, values, fmt)
+        if kw.table is not None:
+            values.update(self._table(kw, block, pos, fmt))
+            pos = len(rows)
+        for i in range(pos, len(rows)):
+            if rows[i].strip():
+                raise InputError(f"unexpected data line: *{kw.name} has "
+                                 f"{len(kw.cards)} card(s)", file=block.file,
+                                 line=lines[i], keyword=block.name)
+        return [values]
+
+    def _cards(self, kw, cards, block, pos, values, fmt):
+        rows = block.rows
+        for n, card in enumerate(cards, start=1):
+            if card.when is not None and not card.when(values):
+                for f in card.fields:
+                    if f.name:
+                        values[f.name] = kw.default_of(f)
+                continue
+            if pos >= len(rows):
+                if card.optional:
+                    for f in card.fields:
+                        if f.name:
+                            values[f.name] = kw.default_of(f)
+                    continue
+                first = next((f.name for f in card.fields if f.name), None)
+                raise InputError(f"card {n} is missing (the keyword ends too early)",
+                                 file=block.file, line=block.line, keyword=block.name,
+                                 field=first)
+            if card.raw:
+                f = card.fields[0]
+                values[f.name] = rows[pos].strip()
+            else:
+                values.update(self._row(kw, card.fields, block, pos, fmt))
+            pos += 1
+        return pos
+
+    # ------------------------------------------------------------ fields
+
+    def _err(self, block, line, message, field, kw=None):
+        return InputError(message, file=block.file, line=line or block.line,
+                          keyword=block.name, field=field)
+
+    def _row(self, kw, fields, block, i, fmt):
+        text = block.rows[i]
+        line = block.rowlines[i]
+        named = [f for f in fields]
+        if "," in text:
+            parts = text.split(",")
+            if len(parts) > len(named) and any(p.strip() for p in parts[len(named):]):
+                raise InputError(f"{len(parts)} comma-separated values; the card has "
+                                 f"{len(named)} fields", file=block.file, line=line,
+                                 keyword=block.name)
+            parts += [""] * (len(named) - len(parts))
+        else:
+            parts = []
+            a = 0
+            for f in named:
+                b = a + effective_width(f.width, fmt.long, fmt.i10)
+                parts.append(text[a:b])
+                a = b
+        out = {}
+        for f, raw in zip(named, parts):
+            if f.name:
+                out[f.name] = self._value(kw, f, raw, block, line)
+        return out
+
+    def _value(self, kw, f: F, raw: str, block, line):
+        s = raw.strip()
+        default = kw.default_of(f)
+        if not s:
+            if f.required:
+                raise InputError("required field is blank", file=block.file, line=line,
+                                 keyword=block.name, field=f.name)
+            return default
+        try:
+            if s.startswith("&") or s.startswith("-&"):
+                value = self._param_value(s, f.type)
+            elif f.type is int:
+                value = parse_int(s)
+                if abs(value) >= 2**63:
+                    raise ValueError(f"{s!r} is too large for an integer field")
+            elif f.type is float:
+                value = parse_float(s)
+            else:
+                value = s
+        except ValueError as exc:
+            raise InputError(str(exc), file=block.file, line=line, keyword=block.name,
+                             field=f.name) from None
+        if f.zero and value == 0:
+            return default
+        return value
+
+    def _param_value(self, s, ftype):
+        negate = s.startswith("-")
+        name = s[2:] if negate else s[1:]
+        name = name.strip()
+        key = name.upper()
+        if key not in self.params:
+            raise ValueError(f"parameter &{name} is not defined (parameters must be "
+                             "defined before they are used)")
+        value = self.params[key]
+        if ftype is str:
+            return str(value) if not negate else f"-{value}"
+        if isinstance(value, str):
+            raise ValueError(f"parameter &{name} is a character parameter, a number is needed")
+        if negate:
+            value = -value
+        if ftype is int:
+            if float(value) != int(value):
+                raise ValueError(f"parameter &{name} = {value} is not an integer")
+            return int(value)
+        return float(value)
+
+    def _table(self, kw, block, pos, fmt):
+        rows = block.rows[pos:]
+        lines = block.rowlines[pos:]
+        fields = kw.table
+        widths = [effective_width(f.width, fmt.long, fmt.i10) for f in fields]
+        defaults = {f.name: kw.default_of(f) for f in fields if f.name}
+
+        def slow_field(text, f, i):
+            return self._value(kw, f, text, block, lines[i])
+
+        def slow_row(i):
+            sub = Block(block.name, block.suffix, block.options, block.file, block.line,
+                        [rows[i]], [lines[i]])
+            return self._row(kw, fields, sub, 0, fmt)
+
+        cols, keep = read_table(fields, widths, rows, lines, slow_field, slow_row, defaults)
+        line_arr = (np.arange(lines.start, lines.stop, dtype=np.int64)
+                    if isinstance(lines, range) else np.asarray(lines, dtype=np.int64))
+        cols["_line"] = line_arr[keep]
+        return cols
+
+    # ------------------------------------------------------------ *PARAMETER
+
+    def _parameters(self, block):
+        expression = block.name == "PARAMETER_EXPRESSION"
+        w = effective_width(10, self.fmt.long or block.suffix == "+", False)
+        for text, line in zip(block.rows, block.rowlines):
+            if not text.strip():
+                continue
+            if expression:
+                if "," in text[:w]:
+                    prmr, _, rhs = text.partition(",")
+                    pairs = [(prmr, rhs)]
+                else:
+                    pairs = [(text[:w], text[w:])]
+            elif "," in text:
+                parts = [p for p in text.split(",")]
+                parts += [""] * (len(parts) % 2)
+                pairs = list(zip(parts[0::2], parts[1::2]))
+            else:
+                pairs = [(text[k:k + w], text[k + w:k + 2 * w]) for k in range(0, 4 * 2 * w, 2 * w)]
+            for prmr, val in pairs:
+                prmr = prmr.strip()
+                if not prmr:
+                    continue
+                self._define(prmr, val, expression, block, line)
+
+    def _define(self, prmr, val, expression, block, line):
+        kind = prmr[0].upper()
+        name = prmr[1:].strip()
+        field = "prmr"
+        if kind not in _PARAM_TYPES or not name:
+            raise InputError(f"PRMR {prmr!r}: the first character must give the type "
+                             "(R real, I integer, C character), followed by the name",
+                             file=block.file, line=line, keyword=block.name, field=field)
+        if not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", name):
+            raise InputError(f"parameter name {name!r} is not a valid name", file=block.file,
+                             line=line, keyword=block.name, field=field)
+        key = name.upper()
+        if key in self.params:
+            raise InputError(f"parameter {name} is defined twice", file=block.file, line=line,
+                             keyword=block.name, field=field)
+        ptype = _PARAM_TYPES[kind]
+        raw = val.strip()
+        source = "value"
+        if key in self.overrides:
+            raw = self.overrides[key][1].strip()
+            self.used_overrides.add(key)
+            source = "override"
+            expression = False
+        try:
+            if expression:
+                if ptype is str:
+                    raise ValueError("character parameters cannot be expressions")
+                value = expr.evaluate(raw, lambda n: self.params[n.upper()])
+            elif raw.startswith("&") or raw.startswith("-&"):
+                value = self._param_value(raw, ptype)
+            elif ptype is str:
+                value = raw
+            else:
+                value = parse_float(raw)
+            if ptype is int:
+                # Fortran assignment of a real to an integer truncates
+                value = int(value)
+            elif ptype is float:
+                value = float(value)
+        except ValueError as exc:
+            raise InputError(f"parameter {name} {source}: {exc}", file=block.file, line=line,
+                             keyword=block.name, field="val") from None
+        self.params[key] = value
+        self.param_names[key] = name
+
+    # ------------------------------------------------------------ collecting objects
+
+    def _store(self, kw: Keyword, block: Block, values: dict):
+        loc = (block.file, block.line)
+        try:
+            kwargs = kw.build(values) if kw.build else values
+        except FieldProblem as p:
+            line = block.line
+            if p.row is not None and "_line" in values:
+                line = int(values["_line"][p.row])
+            raise InputError(p.message, file=block.file, line=line, keyword=block.name,
+                             field=p.field) from None
+        st = kw.store
+        if st.kind == "value":
+            self.values[st.attr] = kwargs
+            self.values[st.attr + "_loc"] = loc
+            return
+        if st.kind == "table":
+            self.tables.setdefault(st.attr, []).append(
+                (kw, kwargs, self._file_index(block.file), block.line))
+            return
+        obj = _make(kw.model, kwargs, loc)
+        if st.kind == "single":
+            if st.attr in self.singles:
+                first = self.singles[st.attr].loc
+                raise InputError(f"*{kw.name} appears twice (first at {first[0]}:{first[1]})",
+                                 file=block.file, line=block.line, keyword=block.name)
+            self.singles[st.attr] = obj
+        elif st.kind == "dict":
+            d = self.dicts.setdefault(st.attr, {})
+            key = getattr(obj, st.key)
+            if key in d:
+                first = d[key].loc
+                raise InputError(f"duplicate {st.key.upper()} {key} (first defined at "
+                                 f"{first[0]}:{first[1]})", file=block.file,
+                                 line=block.line, keyword=block.name, field=st.key)
+            d[key] = obj
+        else:
+            self.lists.setdefault(st.attr, []).append(obj)
+
+    def _scene(self) -> Scene:
+        kwargs = dict(self.singles)
+        kwargs.update(self.dicts)
+        kwargs.update(self.lists)
+        kwargs.update(self.values)
+        for attr, parts in self.tables.items():
+            kwargs[attr] = _merge_tables(parts, self.files)
+        warnings = []
+        if self.ignored:
+            warnings.append("ignored keywords that only control LS-DYNA's own output: "
+                            + ", ".join(self.ignored))
+        scene = Scene(
+            title=self.title, source=self.path,
+            deck_dir=os.path.dirname(os.path.abspath(self.path)),
+            parameters={self.param_names[k]: v for k, v in self.params.items()},
+            warnings=warnings, user_h=self.user_h, loc=(self.path, 1), **kwargs,
+        )
+        return scene
+
+
+def _make(model, kwargs, loc):
+    names = {f.name for f in dataclasses.fields(model)}
+    return model(**{k: v for k, v in kwargs.items() if k in names}, loc=loc)
+
+
+def _merge_tables(parts, files):
+    kw, first, file_index, line = parts[0]
+    model = kw.model
+    names = {f.name for f in dataclasses.fields(model)}
+    arrays = {}
+    keys = [k for k in first if k in names and isinstance(first[k], np.ndarray)]
+    for k in keys:
+        arrays[k] = np.concatenate([p[1][k] for p in parts])
+    arrays["file_index"] = np.concatenate(
+        [np.full(len(p[1]["line"]), p[2], dtype=np.int32) for p in parts])
+    return model(**arrays, files=tuple(files), loc=(files[file_index], line))

@@ -1,0 +1,102 @@
+"""Walls: mirror ghost particles for symmetry planes and rigid walls, and the no-penetration rule.
+
+A plane is a point p0 and a unit normal n pointing into the fluid. Ghosts are the mirror images
+of the particles within reach of a plane; a ghost carries its source's state with the velocity
+reflected, so the kernel sums near a wall see a complete neighbourhood (free slip). Corners are
+handled by mirroring earlier ghosts in later planes. Ghosts are chosen at each neighbour-list
+rebuild with the list's margin, and moved every cycle as an affine image of their source:
+x_g = R x_s + t, v_g = R v_s.
+"""
+import numpy as np
+from numba import njit, prange
+
+SYMMETRY = 0
+RIGID = 1
+
+
+def make_ghosts(x, member, plane_p, plane_n, reach):
+    """Ghost sources and affine maps for real particles x[n, dim].
+
+    member[n] holds bit k set when particle i is tracked by plane k. Returns (src int64[G],
+    R float64[G, dim, dim], t float64[G, dim]).
+    """
+    n, dim = x.shape
+    src = np.arange(n, dtype=np.int64)
+    pos = x.copy()
+    R = np.broadcast_to(np.eye(dim), (n, dim, dim)).copy()
+    t = np.zeros((n, dim))
+    memb = member.copy()
+    for k in range(plane_p.shape[0]):
+        nk = plane_n[k]
+        d = (pos - plane_p[k]) @ nk
+        sel = np.nonzero(((memb >> k) & 1).astype(bool) & (d < reach) & (d > -reach))[0]
+        if sel.size == 0:
+            continue
+        Rk = np.eye(dim) - 2.0 * np.outer(nk, nk)
+        tk = 2.0 * float(plane_p[k] @ nk) * nk
+        src = np.concatenate([src, src[sel]])
+        pos = np.concatenate([pos, pos[sel] @ Rk.T + tk])
+        R = np.concatenate([R, np.einsum("ab,gbc->gac", Rk, R[sel])])
+        t = np.concatenate([t, t[sel] @ Rk.T + tk])
+        memb = np.concatenate([memb, memb[sel]])
+    return src[n:], np.ascontiguousarray(R[n:]), np.ascontiguousarray(t[n:])
+
+
+@njit(cache=True, parallel=True)
+def refresh_ghosts(n, src, R, t, x, v, rho, p, c, h, mass, visc, pid, active):
+    """Copy each ghost's state from its source; rows n.. of the arrays are the ghosts."""
+    dim = x.shape[1]
+    for g in prange(src.shape[0]):
+        s = src[g]
+        i = n + g
+        for a in range(dim):
+            xa = t[g, a]
+            va = 0.0
+            for b in range(dim):
+                xa += R[g, a, b] * x[s, b]
+                va += R[g, a, b] * v[s, b]
+            x[i, a] = xa
+            v[i, a] = va
+        rho[i] = rho[s]
+        p[i] = p[s]
+        c[i] = c[s]
+        h[i] = h[s]
+        mass[i] = mass[s]
+        visc[i] = visc[s]
+        pid[i] = pid[s]
+        active[i] = active[s]
+
+
+@njit(cache=True, parallel=True)
+def enforce_planes(n, x, v, member, plane_p, plane_n, plane_fric):
+    """No particle ends a step behind a plane: it is put back on the plane and loses its
+    inward normal speed; FRIC (rigid walls) then takes tangential speed off as Coulomb
+    friction (FRIC = 1: sticks)."""
+    dim = x.shape[1]
+    nplanes = plane_p.shape[0]
+    for i in prange(n):
+        for k in range(nplanes):
+            if not (member[i] >> k) & 1:
+                continue
+            d = 0.0
+            vn = 0.0
+            for a in range(dim):
+                d += (x[i, a] - plane_p[k, a]) * plane_n[k, a]
+                vn += v[i, a] * plane_n[k, a]
+            if d >= 0.0:
+                continue
+            for a in range(dim):
+                x[i, a] -= d * plane_n[k, a]
+            if vn < 0.0:
+                for a in range(dim):
+                    v[i, a] -= vn * plane_n[k, a]
+                f = plane_fric[k]
+                if f > 0.0:
+                    vt2 = 0.0
+                    for a in range(dim):
+                        vt2 += v[i, a] * v[i, a]
+                    vt = np.sqrt(vt2)
+                    if vt > 0.0:
+                        keep = 0.0 if f >= 1.0 else max(0.0, 1.0 - f * (-vn) / vt)
+                        for a in range(dim):
+                            v[i, a] *= keep

@@ -1,0 +1,147 @@
+"""The pair pass: continuity, div v, momentum, energy, in one sweep over the neighbour list.
+
+Rows 0..n-1 are the particles that move; columns may also be ghost particles (index >= n),
+whose state the boundaries module has copied from their sources. The list is a full list
+(i->j and j->i), so every row is independent and the sweep runs in parallel without atomics.
+The flags are loop-invariant, so a term a scene does not ask for is a branch that is never
+taken; dim is the array's width, and the z terms exist only when dim == 3.
+Formulas: docs/theory.md.
+"""
+import numpy as np
+from numba import njit, prange
+
+from .kernels import dwdr
+
+
+@njit(cache=True, parallel=True, fastmath=True)
+def pair_pass(n, start, nbr, x, v, mass, rho, p, c, h, visc, pid, active, supp, kern,
+              alpha, beta, with_av, with_visc, with_energy, cross_parts,
+              delta, diffuse, rho0, c0sq, body,
+              acc, drho, de, divv, nnb):
+    dim = x.shape[1]
+    for i in prange(n):
+        ax = 0.0
+        ay = 0.0
+        az = 0.0
+        dr = 0.0
+        dei = 0.0
+        cnt = 0
+        ddiff = 0.0
+        if active[i]:
+            xi = x[i, 0]
+            yi = x[i, 1]
+            zi = x[i, 2] if dim == 3 else 0.0
+            vxi = v[i, 0]
+            vyi = v[i, 1]
+            vzi = v[i, 2] if dim == 3 else 0.0
+            rhoi = rho[i]
+            pri = p[i] / (rhoi * rhoi)
+            hi = h[i]
+            ci = c[i]
+            # hydrostatic density step per unit length along gravity (Fourtakas et al. 2019)
+            hyd = rho0[i] / c0sq[i] if diffuse[i] else 0.0
+            for k in range(start[i], start[i + 1]):
+                j = nbr[k]
+                if not active[j]:
+                    continue
+                if not cross_parts and pid[j] != pid[i]:
+                    continue
+                rx = xi - x[j, 0]
+                ry = yi - x[j, 1]
+                rz = zi - x[j, 2] if dim == 3 else 0.0
+                r2 = rx * rx + ry * ry + rz * rz
+                hij = 0.5 * (hi + h[j])
+                rs = supp * hij
+                if r2 >= rs * rs or r2 == 0.0:
+                    continue
+                cnt += 1
+                r = np.sqrt(r2)
+                fr = dwdr(r, hij, dim, kern) / r  # grad_i W = fr * (x_i - x_j)
+                gx = fr * rx
+                gy = fr * ry
+                gz = fr * rz
+                vx = vxi - v[j, 0]
+                vy = vyi - v[j, 1]
+                vz = vzi - v[j, 2] if dim == 3 else 0.0
+                vdotg = vx * gx + vy * gy + vz * gz
+                mj = mass[j]
+                rhoj = rho[j]
+                dr += mj * vdotg
+                if diffuse[i] and j < n:
+                    # delta-SPH density diffusion (Molteni & Colagrossi 2009) on the density
+                    # minus its hydrostatic part, so a fluid at rest under gravity stays put;
+                    # a ghost mirrors its source's density, not the hydrostatic one, so
+                    # ghosts take no part
+                    bx = body[0] * rx + body[1] * ry + (body[2] * rz if dim == 3 else 0.0)
+                    drt = (rhoj - rhoi) + hyd * bx
+                    ddiff += mj / rhoj * drt * (rx * gx + ry * gy + rz * gz) \
+                        / (r2 + 0.01 * hij * hij) * hij * 0.5 * (ci + c[j])
+                fp = pri + p[j] / (rhoj * rhoj)
+                if with_av:
+                    vr = vx * rx + vy * ry + vz * rz
+                    if vr < 0.0:
+                        muij = hij * vr / (r2 + 0.01 * hij * hij)
+                        fp += (-alpha * 0.5 * (ci + c[j]) * muij + beta * muij * muij) / (0.5 * (rhoi + rhoj))
+                ax -= mj * fp * gx
+                ay -= mj * fp * gy
+                az -= mj * fp * gz
+                if with_energy:
+                    dei += 0.5 * mj * fp * vdotg
+                if with_visc:
+                    # Morris et al. (1997) laminar viscosity; visc is the dynamic viscosity MU
+                    fv = mj * (visc[i] + visc[j]) * (rx * gx + ry * gy + rz * gz) \
+                        / (rhoi * rhoj * (r2 + 0.01 * hij * hij))
+                    ax += fv * vx
+                    ay += fv * vy
+                    az += fv * vz
+                    if with_energy:
+                        dei -= 0.5 * fv * (vx * vx + vy * vy + vz * vz)
+        acc[i, 0] = ax
+        acc[i, 1] = ay
+        if dim == 3:
+            acc[i, 2] = az
+        drho[i] = dr - 2.0 * delta * ddiff
+        # the continuity form, so h and rho stay consistent: h ~ (m/rho)^(1/d)
+        divv[i] = -dr / rho[i]
+        de[i] = dei
+        nnb[i] = cnt
+
+
+@njit(cache=True, parallel=True, fastmath=True)
+def strain_rate(n, start, nbr, x, v, mass, rho, h, active, supp, kern, out):
+    """Symmetric velocity gradient, Voigt order xx, yy, zz, xy, yz, zx (output only)."""
+    dim = x.shape[1]
+    for i in prange(n):
+        l00 = l01 = l02 = l10 = l11 = l12 = l20 = l21 = l22 = 0.0
+        if active[i]:
+            for k in range(start[i], start[i + 1]):
+                j = nbr[k]
+                rx = x[i, 0] - x[j, 0]
+                ry = x[i, 1] - x[j, 1]
+                rz = x[i, 2] - x[j, 2] if dim == 3 else 0.0
+                r2 = rx * rx + ry * ry + rz * rz
+                hij = 0.5 * (h[i] + h[j])
+                rs = supp * hij
+                if r2 >= rs * rs or r2 == 0.0 or not active[j]:
+                    continue
+                r = np.sqrt(r2)
+                fr = dwdr(r, hij, dim, kern) / r
+                wj = mass[j] / rho[j] * fr
+                dvx = v[j, 0] - v[i, 0]
+                dvy = v[j, 1] - v[i, 1]
+                dvz = v[j, 2] - v[i, 2] if dim == 3 else 0.0
+                l00 += wj * dvx * rx
+                l01 += wj * dvx * ry
+                l02 += wj * dvx * rz
+                l10 += wj * dvy * rx
+                l11 += wj * dvy * ry
+                l12 += wj * dvy * rz
+                l20 += wj * dvz * rx
+                l21 += wj * dvz * ry
+                l22 += wj * dvz * rz
+        out[i, 0] = l00
+        out[i, 1] = l11
+        out[i, 2] = l22
+        out[i, 3] = 0.5 * (l01 + l10)
+        out[i, 4] = 0.5 * (l12 + l21)
+        out[i, 5] = 0.5 * (l02 + l20)

@@ -1,0 +1,279 @@
+"""The explicit time loop: one cycle is
+
+    predict + drift -> walls -> h update -> (re-sort + ghosts + neighbour list when due)
+    -> EOS -> ghost refresh -> pair pass -> correct -> health check
+
+Python drives the cycle; every per-particle loop is a Numba kernel.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from . import boundaries, forces, grid, integrate, monitor, smoothing
+from .eos import update_pressure
+from .errors import RunError
+from numba import njit, prange
+
+# The neighbour list is built with this margin (a fraction of the largest interaction
+# radius); it is reused while particles and h stay within it (docs/smoothing.md).
+SKIN = 0.1
+
+# The SPH critical step is CFL_SPH x min h / (c + |v|); dt = TSSFAC x that. 0.3 is Monaghan's
+# classic factor; the leapfrog here goes unstable near 0.5 (measured: docs/theory.md).
+CFL_SPH = 0.3
+
+
+class Simulation:
+    def __init__(self, cfg, st, skin=SKIN):
+        self.cfg = cfg
+        self.st = st
+        self.t = 0.0
+        self.cycle = 0
+        self.dt = 0.0
+        self.skin_frac = skin
+        n, dim = st.n, cfg.dim
+        self.acc = np.zeros((n, dim))
+        self.v_half = np.zeros((n, dim))
+        self.drho = np.zeros(n)
+        self.drho_old = np.zeros(n)
+        self.de = np.zeros(n)
+        self.de_old = np.zeros(n)
+        self.divv = np.zeros(n)
+        self.nnb = np.zeros(n, dtype=np.int64)
+        self.active = np.ones(n, dtype=bool)
+        self.rebuilds = 0
+        self.since_sort = 0
+        self.warned_parts: set[int] = set()
+        self.warnings: list[str] = []
+        self.body = np.zeros(dim)
+        self.body3 = np.zeros(3)
+        self._update_windows(force=True)
+        self._update_loads()
+        self._rebuild()
+        self._rates()
+        self.hmin_pair0 = monitor.min_pair_distance(n, self.x_all, self.nl.start, self.nl.nbr)
+
+    # ---- neighbour list and ghosts -------------------------------------------------------
+    def _rebuild(self):
+        """Ghosts for the current positions, one grid build over real + ghost particles,
+        then the real particles re-sorted by cell and kept in rows 0..n-1, ghosts after."""
+        cfg, st = self.cfg, self.st
+        n = st.n
+        reach = cfg.supp * float(st.h.max()) if n else 0.0
+        self.skin = self.skin_frac * reach
+        if cfg.plane_p.shape[0]:
+            g_src, g_R, g_t = boundaries.make_ghosts(st.x, st.member, cfg.plane_p, cfg.plane_n,
+                                                     reach + self.skin)
+            xg = np.einsum("gab,gb->ga", g_R, st.x[g_src]) + g_t
+        else:
+            g_src = np.zeros(0, dtype=np.int64)
+            g_R = np.zeros((0, cfg.dim, cfg.dim))
+            g_t = xg = np.zeros((0, cfg.dim))
+        g = g_src.shape[0]
+        order, nl = grid.build(np.concatenate([st.x, xg]),
+                               np.concatenate([st.h, st.h[g_src]]), cfg.supp, self.skin)
+        is_real = order < n
+        perm_real = order[is_real]
+        perm_ghost = order[~is_real] - n
+        newpos = np.empty(n + g, dtype=np.int64)
+        newpos[is_real] = np.arange(n)
+        newpos[~is_real] = n + np.arange(g)
+        start, nbr, x0, h0 = _relabel(nl.start, nl.nbr, nl.x0, nl.h0, newpos)
+        self.nl = nl._replace(start=start, nbr=nbr, x0=x0, h0=h0)
+
+        st.permute(perm_real)
+        for name in ("acc", "v_half", "drho", "drho_old", "de", "de_old", "divv", "nnb",
+                     "active"):
+            setattr(self, name, np.ascontiguousarray(getattr(self, name)[perm_real]))
+        rank = np.empty(n, dtype=np.int64)
+        rank[perm_real] = np.arange(n)
+        self.g_src = np.ascontiguousarray(rank[g_src[perm_ghost]])
+        self.g_R = np.ascontiguousarray(g_R[perm_ghost])
+        self.g_t = np.ascontiguousarray(g_t[perm_ghost])
+        # the real state lives in rows 0..n-1 of arrays that also hold the ghosts
+        for name in ("x", "v", "rho", "h", "mass", "visc", "pid"):
+            a = getattr(st, name)
+            full = np.empty((n + g,) + a.shape[1:], dtype=a.dtype)
+            full[:n] = a
+            setattr(self, name + "_all", full)
+            setattr(st, name, full[:n])
+        self.p_all = np.zeros(n + g)
+        self.c_all = np.zeros(n + g)
+        act = np.empty(n + g, dtype=bool)
+        act[:n] = self.active
+        self.active_all = act
+        self.active = act[:n]
+        self._refresh_ghosts()
+        self.rebuilds += 1
+        self.since_sort = 0
+
+    def _refresh_ghosts(self):
+        if self.g_src.shape[0]:
+            boundaries.refresh_ghosts(self.st.n, self.g_src, self.g_R, self.g_t, self.x_all,
+                                      self.v_all, self.rho_all, self.p_all, self.c_all,
+                                      self.h_all, self.mass_all, self.visc_all, self.pid_all,
+                                      self.active_all)
+
+    # ---- time-dependent switches ---------------------------------------------------------
+    def _update_windows(self, force=False):
+        w = self.cfg.windows
+        on = (self.t >= w[:, 0]) & (self.t < w[:, 1])
+        if force or not np.array_equal(on, getattr(self, "_on", None)):
+            self._on = on
+            self.active[:] = on[self.st.part]
+
+    def _update_loads(self):
+        cfg = self.cfg
+        self.body[:] = 0.0
+        for lb in cfg.body_loads:
+            # LS-DYNA's convention: a positive load accelerates the model towards -axis
+            self.body[lb.dof] -= lb.value(self.t)
+        self.body3[: cfg.dim] = self.body
+        self.damp = cfg.damping_curve(self.t) if cfg.damping_curve is not None else cfg.damping
+
+    # ---- rates ---------------------------------------------------------------------------
+    def _rates(self):
+        cfg, st = self.cfg, self.st
+        n = st.n
+        update_pressure(n, st.eos_row, cfg.eos_kind, cfg.eos_prm, st.rho, st.rho0, st.e,
+                        st.pcut, st.cfloor2, self.p_all, self.c_all)
+        self._refresh_ghosts()
+        forces.pair_pass(n, self.nl.start, self.nl.nbr, self.x_all, self.v_all, self.mass_all,
+                         self.rho_all, self.p_all, self.c_all, self.h_all, self.visc_all,
+                         self.pid_all, self.active_all, cfg.supp, cfg.kern, cfg.alpha, cfg.beta,
+                         cfg.with_av, cfg.with_visc, cfg.with_energy, cfg.cross_parts,
+                         cfg.delta, st.diffuse, st.rho0, st.c0sq, self.body3,
+                         self.acc, self.drho, self.de, self.divv, self.nnb)
+
+    def stable_dt(self):
+        cfg, st = self.cfg, self.st
+        n = st.n
+        dt = cfg.tssfac * CFL_SPH * integrate.signal_dt(n, st.h, self.c_all[:n], st.v)
+        if cfg.with_visc:
+            nu = st.visc / st.rho
+            numax = float(nu.max())
+            if numax > 0:
+                dt = min(dt, cfg.tssfac * 0.125 * float(st.h.min()) ** 2 / numax)
+        if self.cycle == 0 and cfg.dtinit > 0:
+            dt = min(dt, cfg.dtinit)
+        return dt
+
+    # ---- one cycle -----------------------------------------------------------------------
+    def step(self, dt):
+        cfg, st = self.cfg, self.st
+        n = st.n
+        has_fixed = bool(st.fixed.any()) if not hasattr(self, "_has_fixed") else self._has_fixed
+        self._has_fixed = has_fixed
+        integrate.predict(n, dt, st.x, st.v, self.v_half, self.acc, self.body, st.loaded,
+                          self.damp, cfg.damping_scale, st.fixed, has_fixed, st.rho, self.drho,
+                          st.e, self.de, cfg.with_energy, self.active)
+        if cfg.plane_p.shape[0]:
+            boundaries.enforce_planes(n, st.x, st.v, st.member, cfg.plane_p, cfg.plane_n,
+                                      cfg.plane_fric)
+            boundaries.enforce_planes(n, st.x, self.v_half, st.member, cfg.plane_p, cfg.plane_n,
+                                      cfg.plane_fric)
+        if cfg.user_h is not None:
+            user = cfg.user_parts[st.part]
+            smoothing.update_h(st.h, self.divv, dt, cfg.dim, cfg.deriv, st.hmin, st.hmax,
+                               self.active & ~user)
+            smoothing.apply_user_h(cfg.user_h, self.t, dt, st.h, self.divv, st.rho, st.mass,
+                                   st.x, st.v, st.h0, st.hmin, st.hmax, self.active & user)
+        else:
+            smoothing.update_h(st.h, self.divv, dt, cfg.dim, cfg.deriv, st.hmin, st.hmax,
+                               self.active)
+        self.t += dt
+        self.cycle += 1
+        self.dt = dt
+        self._update_windows()
+        self._update_loads()
+        self.since_sort += 1
+        self.drho, self.drho_old = self.drho_old, self.drho
+        self.de, self.de_old = self.de_old, self.de
+        if self.since_sort >= cfg.ncbs or grid.needs_rebuild(self.nl, self.x_all, self.h_all):
+            self._rebuild()
+        self._rates()
+        integrate.correct(n, dt, st.v, self.v_half, self.acc, self.body, st.loaded, self.damp,
+                          cfg.damping_scale, st.fixed, has_fixed, st.rho, self.drho,
+                          self.drho_old, st.e, self.de, self.de_old, cfg.with_energy,
+                          self.active)
+        self._check_health()
+
+    def _check_health(self):
+        st, cfg = self.st, self.cfg
+        ok, vmax2, rmin = integrate.health(st.n, st.x, st.v, st.rho)
+        reason = None
+        if not ok:
+            reason = "non-finite positions, velocities or densities"
+        elif rmin <= 0:
+            reason = "a density became zero or negative"
+        elif cfg.c_ref > 0 and math.sqrt(vmax2) > 50.0 * cfg.c_ref:
+            reason = f"particle speed {math.sqrt(vmax2):.3g} exceeds 50 x the sound speed"
+        if reason:
+            raise RunError(f"the run became unstable at t={self.t:.6g} (cycle {self.cycle}, "
+                           f"dt={self.dt:.3g}): {reason}; reduce TSSFAC in "
+                           "*CONTROL_TIMESTEP (now {:.3g})".format(cfg.tssfac))
+
+    # ---- output --------------------------------------------------------------------------
+    def point_data(self):
+        cfg, st = self.cfg, self.st
+        n = st.n
+        sr = np.zeros((n, 6))
+        forces.strain_rate(n, self.nl.start, self.nl.nbr, self.x_all, self.v_all, self.mass_all,
+                           self.rho_all, self.h_all, self.active_all, cfg.supp, cfg.kern, sr)
+        acc = self.acc + np.where(st.loaded[:, None], self.body[None, :], 0.0)
+        return {
+            "h": st.h.copy(), "density": st.rho.copy(), "pressure": self.p_all[:n].copy(),
+            "velocity": st.v.copy(), "displacement": st.x - st.x0, "acceleration": acc,
+            "mass": st.mass.copy(), "part_id": st.pid.copy(), "internal_energy": st.e.copy(),
+            "neighbours": self.nnb.copy(), "div_v": self.divv.copy(), "strain_rate": sr,
+            "node_id": st.nid.copy(),
+        }
+
+    def glstat(self):
+        return monitor.glstat_row(self.t, self.cycle, self.dt, self.st, self.nnb, self.body)
+
+    def starvation(self):
+        """One warning per starved part: (pid, mean, min) the first time it is seen."""
+        cfg = self.cfg
+        mean, mins = monitor.part_neighbours(self.st, self.nnb, len(cfg.parts))
+        out = []
+        for k, part in enumerate(cfg.parts):
+            if part.pid in self.warned_parts:
+                continue
+            if mean[k] < monitor.STARVED[cfg.dim]:
+                self.warned_parts.add(part.pid)
+                out.append(
+                    f"part {part.pid} is starved of neighbours (mean {mean[k]:.1f}, minimum "
+                    f"{int(mins[k])}; a healthy {cfg.dim}D part has more than "
+                    f"{monitor.STARVED[cfg.dim]:.0f}): its smoothing length is too small. "
+                    f"Raise HMIN (now {part.hmin:g}) and HMAX (now {part.hmax:g}) in "
+                    f"*SECTION_SPH, or CSLH (now {part.cslh:g})")
+        return out
+
+    def pairing(self):
+        dmin = monitor.min_pair_distance(self.st.n, self.x_all, self.nl.start, self.nl.nbr)
+        return dmin, self.hmin_pair0
+
+
+@njit(cache=True, parallel=True)
+def _relabel(start, nbr, x0, h0, newpos):
+    """The CSR list with row p moved to row newpos[p] and every index mapped likewise."""
+    m = start.shape[0] - 1
+    cnt = np.zeros(m + 1, dtype=np.int64)
+    for p in range(m):
+        cnt[newpos[p] + 1] = start[p + 1] - start[p]
+    new_start = np.cumsum(cnt)
+    new_nbr = np.empty_like(nbr)
+    x0n = np.empty_like(x0)
+    h0n = np.empty_like(h0)
+    for p in prange(m):
+        q = newpos[p]
+        o = new_start[q]
+        for k in range(start[p], start[p + 1]):
+            new_nbr[o] = newpos[nbr[k]]
+            o += 1
+        x0n[q] = x0[p]
+        h0n[q] = h0[p]
+    return new_start, new_nbr, x0n, h0n

@@ -1,0 +1,431 @@
+"""Scene -> particle arrays and run constants.
+
+This is the one engine module that reads the typed scene; everything after it sees arrays
+and numbers. It decides once which physics terms the scene needs.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from sphdyna.model import (EosGruneisen, EosIdealGas, EosLinearPolynomial, EosMurnaghan,
+                           InputError, MatNull)
+from . import eos as eosmod
+from .boundaries import RIGID, SYMMETRY
+from .kernels import SUPPORT
+from .smoothing import initial_h
+
+
+@dataclass
+class Curve:
+    """A load curve as arrays: value(t) with constant extrapolation past its ends."""
+    a: np.ndarray
+    o: np.ndarray
+
+    def __call__(self, t):
+        return float(np.interp(t, self.a, self.o))
+
+
+@dataclass
+class BodyLoad:
+    dof: int
+    sf: float
+    curve: Curve | None
+
+    def value(self, t):
+        return self.sf * (self.curve(t) if self.curve is not None else 1.0)
+
+
+@dataclass
+class PartInfo:
+    pid: int
+    title: str
+    count: int
+    mass: float
+    h0: float
+    cslh: float
+    hmin: float
+    hmax: float
+    sphini: float
+
+
+@dataclass
+class RunConfig:
+    dim: int
+    kern: int
+    supp: float
+    tssfac: float
+    dtinit: float
+    endtim: float
+    endcyc: int
+    ncbs: int
+    deriv: int
+    alpha: float
+    beta: float
+    with_av: bool
+    with_visc: bool
+    with_energy: bool
+    cross_parts: bool
+    body_loads: list
+    damping: float
+    damping_curve: Curve | None
+    damping_scale: np.ndarray
+    plane_p: np.ndarray
+    plane_n: np.ndarray
+    plane_fric: np.ndarray
+    plane_kind: np.ndarray
+    out_dt: float
+    glstat_dt: float
+    parts: list
+    eos_kind: np.ndarray
+    eos_prm: np.ndarray
+    windows: np.ndarray          # per part index: (start, death) of the SPH approximation
+    c_ref: float                 # largest reference sound speed (blow-up scale)
+    delta: float = 0.1           # delta-SPH density diffusion coefficient (docs/theory.md)
+    user_h: object = None
+    user_parts: np.ndarray = None  # per part index: h from the user hook
+    title: str = ""
+    notes: list = field(default_factory=list)
+
+
+@dataclass
+class State:
+    """Per-particle arrays of the real particles (rows 0..n-1), structure of arrays."""
+    x: np.ndarray
+    v: np.ndarray
+    rho: np.ndarray
+    e: np.ndarray
+    mass: np.ndarray
+    h: np.ndarray
+    visc: np.ndarray
+    pid: np.ndarray
+    part: np.ndarray
+    nid: np.ndarray
+    x0: np.ndarray
+    h0: np.ndarray
+    hmin: np.ndarray
+    hmax: np.ndarray
+    rho0: np.ndarray
+    eos_row: np.ndarray
+    pcut: np.ndarray
+    cfloor2: np.ndarray
+    member: np.ndarray
+    fixed: np.ndarray
+    loaded: np.ndarray
+    c0sq: np.ndarray
+    diffuse: np.ndarray
+
+    # the arrays that follow a particle when the grid re-sorts them
+    PER_PARTICLE = ("x", "v", "rho", "e", "mass", "h", "visc", "pid", "part", "nid", "x0",
+                    "h0", "hmin", "hmax", "rho0", "eos_row", "pcut", "cfloor2", "member",
+                    "fixed", "loaded", "c0sq", "diffuse")
+
+    @property
+    def n(self):
+        return self.x.shape[0]
+
+    def permute(self, order):
+        for name in self.PER_PARTICLE:
+            setattr(self, name, np.ascontiguousarray(getattr(self, name)[order]))
+
+
+def _err(rec, keyword, fieldname, msg):
+    file, line = getattr(rec, "loc", (None, None)) or (None, None)
+    return InputError(msg, file=file, line=line, keyword=keyword, field=fieldname)
+
+
+def _eos_row(e, rec_kw):
+    """(kind, params[NPARAM], e0 per unit reference volume or per mass, v0)."""
+    prm = np.zeros(eosmod.NPARAM)
+    if isinstance(e, EosMurnaghan):
+        prm[0], prm[1] = e.gamma, e.k0
+        if e.k0 <= 0:
+            raise _err(e, "EOS_MURNAGHAN", "K0", "must be positive")
+        return eosmod.MURNAGHAN, prm, 0.0, e.v0
+    if isinstance(e, EosLinearPolynomial):
+        prm[:7] = [e.c0, e.c1, e.c2, e.c3, e.c4, e.c5, e.c6]
+        return eosmod.LINEAR_POLYNOMIAL, prm, e.e0, e.v0
+    if isinstance(e, EosGruneisen):
+        if getattr(e, "lcid", 0):
+            raise _err(e, "EOS_GRUNEISEN", "LCID", "energy deposition curves are not modelled")
+        prm[:6] = [e.c, e.s1, e.s2, e.s3, e.gamao, e.a]
+        return eosmod.GRUNEISEN, prm, e.e0, e.v0
+    if isinstance(e, EosIdealGas):
+        if e.cv0 <= 0 or e.cp0 <= e.cv0:
+            raise _err(e, "EOS_IDEAL_GAS", "CP0", "needs 0 < CV0 < CP0")
+        if e.cl or e.cq or e.vc0:
+            raise _err(e, "EOS_IDEAL_GAS", "CL", "temperature-dependent heats and co-volume "
+                       "are not modelled; leave CL, CQ and VC0 blank")
+        prm[0], prm[1] = e.cv0, e.cp0
+        return eosmod.IDEAL_GAS, prm, e.cv0 * e.t0, e.v0
+    raise _err(e, rec_kw, None, f"EOS type {type(e).__name__} is not supported by the engine")
+
+
+def build(scene, user_h=None) -> tuple[RunConfig, State]:
+    sph = scene.sph
+    if sph.idim == -2:
+        raise _err(sph, "CONTROL_SPH", "IDIM", "2D axisymmetric SPH (IDIM=-2) is not modelled")
+    dim = 2 if sph.idim == 2 else 3
+    pts = scene.particles()
+    n = pts.nid.shape[0]
+    if n == 0:
+        raise InputError("the deck defines no SPH particles", file=scene.source)
+
+    pids = sorted(set(int(p) for p in np.unique(pts.pid)))
+    part_index = np.searchsorted(np.array(pids), pts.pid).astype(np.int64)
+    if dim == 2:
+        x = np.ascontiguousarray(pts.x[:, :2])
+    else:
+        x = np.ascontiguousarray(pts.x)
+
+    kerns = set()
+    eos_rows, eos_ids = [], {}
+    npart = len(pids)
+    cslh = np.zeros(npart)
+    sphini = np.zeros(npart)
+    hminf = np.zeros(npart)
+    hmaxf = np.zeros(npart)
+    windows = np.zeros((npart, 2))
+    rho0_p = np.zeros(npart)
+    rhoi_p = np.zeros(npart)
+    e0_p = np.zeros(npart)
+    pc_p = np.zeros(npart)
+    mu_p = np.zeros(npart)
+    row_p = np.zeros(npart, dtype=np.int64)
+    c0sq_p = np.ones(npart)
+    diffuse_p = np.zeros(npart, dtype=bool)
+    user_p = np.zeros(npart, dtype=bool)
+    c_ref = 0.0
+    for k, pid in enumerate(pids):
+        part = scene.parts[pid]
+        sec = scene.sections[part.secid]
+        mat = scene.materials[part.mid]
+        if not isinstance(mat, MatNull):
+            raise _err(mat, type(mat).__name__, None,
+                       f"part {pid}: materials with strength are read but the engine runs "
+                       "fluids only (*MAT_NULL + *EOS_*) so far")
+        if mat.terod or mat.cerod:
+            raise _err(mat, "MAT_NULL", "TEROD", "erosion is not modelled; leave TEROD/CEROD 0")
+        eos = scene.eos[part.eosid]
+        if part.eosid not in eos_ids:
+            kind, prm, e0, v0 = _eos_row(eos, "EOS")
+            eos_ids[part.eosid] = len(eos_rows)
+            eos_rows.append((kind, prm, e0, v0))
+        row = eos_ids[part.eosid]
+        kind, prm, e0, v0 = eos_rows[row]
+        row_p[k] = row
+        kerns.add(int(sec.sphkern))
+        cslh[k], sphini[k] = sec.cslh, sec.sphini
+        hminf[k], hmaxf[k] = sec.hmin, sec.hmax
+        user_p[k] = bool(getattr(sec, "user", False))
+        windows[k] = (max(sec.start, sph.start), min(sec.death, sph.dt))
+        rho0_p[k] = mat.ro
+        rhoi_p[k] = mat.ro / v0 if v0 and v0 > 0 else mat.ro
+        # LINEAR_POLYNOMIAL and GRUNEISEN give E0 per unit reference volume; the engine
+        # carries internal energy per unit mass
+        e0_p[k] = e0 if kind == eosmod.IDEAL_GAS else e0 / mat.ro
+        pc_p[k] = mat.pc if mat.pc < 0 else (0.0 if mat.pc == 0 else -np.inf)
+        mu_p[k] = mat.mu or 0.0
+        ck = eosmod.reference_sound_speed(kind, prm, rhoi_p[k], e0_p[k])
+        c_ref = max(c_ref, ck)
+        c0sq_p[k] = max(ck * ck, 1e-300)
+        # density diffusion is for liquids; a gas keeps its contact discontinuities sharp
+        diffuse_p[k] = kind != eosmod.IDEAL_GAS and ck > 0
+    if len(kerns) > 1:
+        raise InputError(f"all SPH sections must use the same SPHKERN (found {sorted(kerns)})",
+                         file=scene.source)
+    kern = kerns.pop()
+    if kern in (2, 3) and dim == 2:
+        raise InputError("SPHKERN 2 and 3 are 3D-only kernels (LS-DYNA restriction)",
+                         file=scene.source, keyword="SECTION_SPH", field="SPHKERN")
+    supp = SUPPORT[kern]
+
+    # MASS of a 2D deck is per unit thickness (docs/theory.md)
+    mass = np.ascontiguousarray(pts.mass, dtype=np.float64)
+    try:
+        h0_part = initial_h(x, part_index, cslh, sphini)
+    except ValueError as exc:
+        q = pids[int(str(exc).split()[1].rstrip(":"))] if str(exc).startswith("part ") else None
+        sec = scene.sections[scene.parts[q].secid] if q is not None else None
+        raise _err(sec, "SECTION_SPH", "SPHINI",
+                   f"part {q}: cannot compute h0 ({str(exc).split(':', 1)[-1].strip()})") from None
+    h0 = h0_part[part_index]
+
+    eos_kind = np.array([r[0] for r in eos_rows], dtype=np.int64)
+    eos_prm = np.array([r[1] for r in eos_rows])
+    with_energy = any(eosmod.energy_dependent(r[0], r[1]) for r in eos_rows) \
+        or scene.glstat is not None
+
+    v = np.zeros((n, dim))
+    _initial_velocities(scene, pts, v, dim)
+
+    # walls
+    planes = []
+    member = np.zeros(n, dtype=np.int64)
+    for sp in scene.symmetry_planes:
+        tail = np.array([sp.vtx, sp.vty, sp.vtz])
+        head = np.array([sp.vhx, sp.vhy, sp.vhz])
+        planes.append((sp, "BOUNDARY_SPH_SYMMETRY_PLANE", tail, head, 0.0, SYMMETRY, None))
+    for rw in scene.rigidwalls:
+        if rw.nsidex or rw.boxid or rw.birth or rw.death < 1e19 or rw.wvel or rw.offset:
+            raise _err(rw, "RIGIDWALL_PLANAR", "NSIDEX",
+                       "only NSID, the plane and FRIC are modelled; leave NSIDEX, BOXID, "
+                       "OFFSET, BIRTH, DEATH and WVEL at their defaults")
+        tail = np.array([rw.xt, rw.yt, rw.zt])
+        head = np.array([rw.xh, rw.yh, rw.zh])
+        fric = {2.0: 0.0, 3.0: 1.0}.get(float(rw.fric), float(rw.fric))
+        planes.append((rw, "RIGIDWALL_PLANAR", tail, head, fric, RIGID, rw.nsid))
+    if len(planes) > 62:
+        raise InputError("at most 62 wall planes are supported", file=scene.source)
+    plane_p, plane_n, plane_f, plane_k = [], [], [], []
+    for k, (rec, kw, tail, head, fric, kind, nsid) in enumerate(planes):
+        nrm = head - tail
+        if dim == 2:
+            if abs(nrm[2]) > 1e-12 * max(1.0, np.linalg.norm(nrm)):
+                raise _err(rec, kw, "VHZ" if kind == SYMMETRY else "ZH",
+                           "in a 2D deck a wall's normal must lie in the x-y plane")
+            nrm, tail = nrm[:2], tail[:2]
+        ln = np.linalg.norm(nrm)
+        if ln == 0:
+            raise _err(rec, kw, "VHX" if kind == SYMMETRY else "XH",
+                       "tail and head coincide: the plane has no normal")
+        plane_p.append(tail)
+        plane_n.append(nrm / ln)
+        plane_f.append(fric)
+        plane_k.append(kind)
+        if nsid:
+            tracked = np.isin(pts.nid, scene.node_set(nsid))
+        else:
+            tracked = np.ones(n, dtype=bool)
+        member |= tracked.astype(np.int64) << k
+
+    # SPC: fixed translational degrees of freedom
+    fixed = np.zeros((n, dim), dtype=bool)
+    spc_nid, spc_dof = scene.spc_arrays()
+    if spc_nid.size:
+        order = np.argsort(pts.nid)
+        pos = np.searchsorted(pts.nid[order], spc_nid)
+        ok = (pos < n) & (pts.nid[order][np.minimum(pos, n - 1)] == spc_nid)
+        idx = order[pos[ok]]
+        fixed[idx] |= spc_dof[ok][:, :dim].astype(bool)
+        v[fixed] = 0.0
+
+    # body loads
+    loads = []
+    for lb in scene.body_loads:
+        if lb.dof == 2 and dim == 2:
+            raise _err(lb, "LOAD_BODY_Z", "LCID", "a 2D deck (IDIM=2) lies in the x-y plane: "
+                       "use *LOAD_BODY_Y for gravity")
+        if lb.lciddr or lb.cid:
+            raise _err(lb, "LOAD_BODY", "LCIDDR", "LCIDDR and CID are not modelled")
+        loads.append(BodyLoad(lb.dof, lb.sf, _curve(scene, lb.lcid)))
+    loaded = np.ones(n, dtype=bool)
+    if scene.body_load_parts:
+        loaded = np.isin(pts.pid, scene.part_sets[scene.body_load_parts].parts)
+
+    damping, damping_curve, dscale = 0.0, None, np.ones(dim)
+    if scene.damping is not None:
+        d = scene.damping
+        if d.lcid:
+            damping_curve = _curve(scene, d.lcid)
+        damping = d.valdmp
+        # STX..STZ = 0 means "not scaled" (our choice, docs/theory.md)
+        dscale = np.array([s if s else 1.0 for s in (d.stx, d.sty, d.stz)][:dim])
+
+    bv = scene.bulk_viscosity
+    alpha, beta = float(bv.q2), float(bv.q1)
+
+    term = scene.termination
+    endtim = term.endtim if term is not None else 0.0
+    endcyc = int(term.endcyc) if term is not None else 0
+    out_dt = 0.0
+    if scene.d3plot is not None:
+        out_dt = scene.d3plot.dt
+        if out_dt <= 0 and scene.d3plot.npltc and endtim > 0:
+            out_dt = endtim / scene.d3plot.npltc
+    glstat_dt = scene.glstat.dt if scene.glstat is not None and scene.glstat.dt > 0 else out_dt
+
+    ts = scene.timestep
+    tss = ts.tssfac if ts.tssfac > 0 else 0.9
+
+    parts = []
+    for k, pid in enumerate(pids):
+        sel = part_index == k
+        parts.append(PartInfo(pid, scene.parts[pid].title, int(sel.sum()), float(mass[sel].sum()),
+                              float(h0_part[k]), float(cslh[k]), float(hminf[k]),
+                              float(hmaxf[k]), float(sphini[k])))
+
+    hook = None
+    spec = user_h or scene.user_h
+    if user_p.any():
+        if not spec:
+            raise InputError("*SECTION_SPH_USER needs a smoothing-length function: give "
+                             "--user-h module:function or a deck line "
+                             "'$ sphdyna: user_h = module:function'", file=scene.source,
+                             keyword="SECTION_SPH_USER")
+        from .smoothing import load_user_h
+        try:
+            hook = load_user_h(spec, scene.deck_dir)
+        except Exception as exc:  # an import error in user code is bad input
+            raise InputError(f"cannot load user smoothing length '{spec}': {exc}",
+                             file=scene.source, keyword="SECTION_SPH_USER") from None
+
+    rho = rhoi_p[part_index].copy()
+    st = State(
+        x=x, v=v, rho=rho, e=e0_p[part_index].copy(), mass=mass, h=h0.copy(),
+        visc=mu_p[part_index].copy(), pid=pts.pid.astype(np.int64), part=part_index,
+        nid=pts.nid.astype(np.int64), x0=x.copy(), h0=h0.copy(),
+        hmin=(hminf[part_index] * h0), hmax=(hmaxf[part_index] * h0),
+        rho0=rho0_p[part_index].copy(), eos_row=row_p[part_index].copy(),
+        pcut=pc_p[part_index].copy(), cfloor2=np.full(n, (1e-2 * c_ref) ** 2),
+        member=member, fixed=fixed, loaded=loaded, c0sq=c0sq_p[part_index].copy(),
+        diffuse=diffuse_p[part_index].copy(),
+    )
+    cfg = RunConfig(
+        dim=dim, kern=kern, supp=supp, tssfac=tss, dtinit=ts.dtinit, endtim=endtim,
+        endcyc=endcyc, ncbs=max(1, int(sph.ncbs)), deriv=int(sph.deriv), alpha=alpha, beta=beta,
+        with_av=(alpha > 0 or beta > 0), with_visc=bool(np.any(mu_p > 0)),
+        with_energy=with_energy, cross_parts=(int(sph.cont) == 0), body_loads=loads,
+        damping=damping, damping_curve=damping_curve, damping_scale=dscale,
+        plane_p=np.array(plane_p).reshape(-1, dim), plane_n=np.array(plane_n).reshape(-1, dim),
+        plane_fric=np.array(plane_f, dtype=np.float64), plane_kind=np.array(plane_k, np.int64),
+        out_dt=out_dt, glstat_dt=glstat_dt, parts=parts, eos_kind=eos_kind, eos_prm=eos_prm,
+        windows=windows, c_ref=c_ref, user_h=hook, user_parts=user_p, title=scene.title,
+    )
+    return cfg, st
+
+
+def _curve(scene, lcid):
+    if not lcid:
+        return None
+    c = scene.curves[lcid]
+    a = np.asarray(c.a, dtype=float) * (c.sfa or 1.0) + c.offa
+    o = np.asarray(c.o, dtype=float) * (c.sfo or 1.0) + c.offo
+    return Curve(a, o)
+
+
+def _initial_velocities(scene, pts, v, dim):
+    for iv in scene.initial_velocities:
+        if iv.irigid or iv.icid:
+            raise _err(iv, "INITIAL_VELOCITY", "IRIGID", "IRIGID and ICID are not modelled")
+        sel = np.ones(pts.nid.shape[0], dtype=bool) if not iv.nsid \
+            else np.isin(pts.nid, scene.node_set(iv.nsid))
+        if iv.boxid:
+            b = scene.boxes[iv.boxid]
+            lo = np.array([b.xmn, b.ymn, b.zmn])
+            hi = np.array([b.xmx, b.ymx, b.zmx])
+            sel &= np.all((pts.x >= lo) & (pts.x <= hi), axis=1)
+        vel = np.array([iv.vx, iv.vy, iv.vz])[:dim]
+        if iv.nsidex:
+            ex = np.isin(pts.nid, scene.node_set(iv.nsidex)) & sel
+            v[ex] = np.array([iv.vxe, iv.vye, iv.vze])[:dim]
+            sel &= ~ex
+        v[sel] = vel
+    ivn = scene.initial_velocity_nodes
+    if ivn.nid.size:
+        order = np.argsort(pts.nid)
+        pos = np.searchsorted(pts.nid[order], ivn.nid)
+        ok = (pos < pts.nid.size) & (pts.nid[order][np.minimum(pos, pts.nid.size - 1)] == ivn.nid)
+        v[order[pos[ok]]] = ivn.v[ok][:, :dim]

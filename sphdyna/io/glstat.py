@@ -1,0 +1,27 @@
+"""Global statistics as CSV: one row per output state or *DATABASE_GLSTAT interval."""
+from __future__ import annotations
+
+import csv
+import os
+
+COLUMNS = ["time", "cycle", "dt", "kinetic_energy", "internal_energy", "potential_energy",
+           "total_energy", "total_mass", "momentum_x", "momentum_y", "momentum_z",
+           "h_min", "h_mean", "h_max", "neighbours_min", "neighbours_mean"]
+
+
+class GlstatCsv:
+    def __init__(self, path):
+        self.path = os.fspath(path)
+        self._f = open(self.path, "w", newline="")
+        self._w = csv.writer(self._f)
+        self._w.writerow(COLUMNS)
+        self._f.flush()
+
+    def write(self, row: dict):
+        self._w.writerow([repr(row[c]) if isinstance(row[c], float) else row[c]
+                          for c in COLUMNS])
+        # flushed per row so the file is complete up to the last state, also after a crash
+        self._f.flush()
+
+    def close(self):
+        self._f.close()

@@ -1,0 +1,67 @@
+"""VTU states and the PVD collection that ParaView opens as a time series.
+
+Every file is written beside its final name and renamed into place, so a reader (or a crash,
+or Ctrl-C) never sees half a file; the PVD is rewritten after each state and so always lists
+exactly the states that exist.
+"""
+from __future__ import annotations
+
+import os
+from xml.sax.saxutils import quoteattr
+
+import meshio
+import numpy as np
+
+
+def _replace(tmp, path):
+    os.replace(tmp, path)
+
+
+def write_vtu(path, points, point_data):
+    """points float[N, 2 or 3]; point_data name -> array[N] or array[N, k]."""
+    n = points.shape[0]
+    if points.shape[1] == 2:
+        points = np.column_stack([points, np.zeros(n)])
+    data = {}
+    for name, arr in point_data.items():
+        arr = np.asarray(arr)
+        if arr.ndim == 2 and arr.shape[1] == 2:  # vectors of a 2D run get z = 0 for ParaView
+            arr = np.column_stack([arr, np.zeros(n)])
+        if arr.dtype == bool:
+            arr = arr.astype(np.uint8)
+        data[name] = np.ascontiguousarray(arr)
+    cells = [("vertex", np.arange(n, dtype=np.int64).reshape(-1, 1))]
+    mesh = meshio.Mesh(np.ascontiguousarray(points, dtype=np.float64), cells, point_data=data)
+    tmp = f"{path}.part"
+    meshio.write(tmp, mesh, file_format="vtu", binary=True, compression=None)
+    _replace(tmp, path)
+
+
+class PvdSeries:
+    """DIR/<stem>.pvd plus DIR/<stem>_NNNN.vtu, one per state."""
+
+    def __init__(self, out_dir, stem):
+        self.out_dir = os.fspath(out_dir)
+        self.stem = stem
+        self.entries: list[tuple[float, str]] = []
+        os.makedirs(self.out_dir, exist_ok=True)
+        self.pvd_path = os.path.join(self.out_dir, f"{stem}.pvd")
+
+    def add(self, time, points, point_data):
+        name = f"{self.stem}_{len(self.entries):04d}.vtu"
+        write_vtu(os.path.join(self.out_dir, name), points, point_data)
+        self.entries.append((float(time), name))
+        self._write_pvd()
+        return name
+
+    def _write_pvd(self):
+        lines = ['<?xml version="1.0"?>',
+                 '<VTKFile type="Collection" version="0.1" byte_order="LittleEndian">',
+                 "  <Collection>"]
+        for t, name in self.entries:
+            lines.append(f'    <DataSet timestep="{t:.9g}" group="" part="0" file={quoteattr(name)}/>')
+        lines += ["  </Collection>", "</VTKFile>", ""]
+        tmp = self.pvd_path + ".part"
+        with open(tmp, "w") as f:
+            f.write("\n".join(lines))
+        _replace(tmp, self.pvd_path)

@@ -1,0 +1,583 @@
+"""Keyword dataclasses, one per LS-DYNA keyword that sphdyna models.
+
+Field names are the LS-DYNA field names in lower case. A field's default here
+is the value a blank field takes (see docs/keywords.md for the zero-as-default
+rules the reader applies on top). Every object carries ``loc = (file, line)``
+of its keyword line.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+Loc = tuple[str, int]
+NOLOC: Loc = ("", 0)
+
+
+def _i64():
+    return np.zeros(0, dtype=np.int64)
+
+
+def _f64(*shape):
+    return field(default_factory=lambda: np.zeros((0, *shape), dtype=np.float64))
+
+
+def _ints():
+    return field(default_factory=_i64)
+
+
+# ----------------------------------------------------------------- controls
+
+@dataclass(kw_only=True)
+class ControlTermination:
+    endtim: float = 0.0
+    endcyc: int = 0
+    dtmin: float = 0.0
+    endeng: float = 0.0
+    endmas: float = 1.0e8
+    nosol: int = 0
+    loc: Loc = NOLOC
+
+
+@dataclass(kw_only=True)
+class ControlTimestep:
+    dtinit: float = 0.0
+    tssfac: float = 0.9
+    isdo: int = 0
+    tslimt: float = 0.0
+    dt2ms: float = 0.0
+    lctm: int = 0
+    erode: int = 0
+    ms1st: int = 0
+    dt2msf: float = 0.0
+    dt2mslc: int = 0
+    imscl: int = 0
+    rmscl: float = 0.0
+    emscl: float = 0.0
+    ihdo: int = 0
+    rmavg: float = 0.0
+    igado: int = 0
+    dtusr: float = 0.0
+    dtdynv: float = 0.0
+    loc: Loc = NOLOC
+
+
+@dataclass(kw_only=True)
+class ControlSPH:
+    ncbs: int = 1
+    boxid: int = 0
+    dt: float = 1.0e20
+    idim: int = 3
+    nmneigh: int = 150
+    form: int = 0
+    start: float = 0.0
+    maxv: float = 1.0e15
+    cont: int = 0
+    deriv: int = 0
+    ini: int = 0
+    ishow: int = 0
+    ierod: int = 0
+    icont: int = 0
+    iavis: int = 0
+    isymp: int = 100
+    ithk: int = 0
+    istab: int = 0
+    ql: float = 0.01
+    sphsort: int = 0
+    ishift: int = 0
+    loc: Loc = NOLOC
+
+    @property
+    def dim(self) -> int:
+        """Number of space dimensions (2 for plane strain and axisymmetry)."""
+        return 3 if self.idim == 3 else 2
+
+
+@dataclass(kw_only=True)
+class ControlBulkViscosity:
+    q1: float = 1.5
+    q2: float = 0.06
+    type: int = 1
+    btype: int = 0
+    tstype: int = 0
+    loc: Loc = NOLOC
+
+
+# ----------------------------------------------------------------- sections, parts
+
+@dataclass(kw_only=True)
+class SectionSPH:
+    secid: int
+    cslh: float = 1.2
+    hmin: float = 0.2
+    hmax: float = 2.0
+    sphini: float = 0.0
+    death: float = 1.0e20
+    start: float = 0.0
+    sphkern: int = 0
+    title: str = ""
+    user: bool = False
+    interaction: bool = False
+    loc: Loc = NOLOC
+
+
+@dataclass(kw_only=True)
+class Part:
+    pid: int
+    secid: int
+    mid: int = 0
+    eosid: int = 0
+    hgid: int = 0
+    grav: int = 0
+    adpopt: int = 0
+    tmid: int = 0
+    heading: str = ""
+    loc: Loc = NOLOC
+
+    @property
+    def title(self) -> str:
+        return self.heading
+
+
+# ----------------------------------------------------------------- materials
+
+@dataclass(kw_only=True)
+class MatNull:
+    """PC: a blank or zero pressure cutoff is stored as -inf (no cutoff)."""
+    mid: int
+    ro: float = 0.0
+    pc: float = -math.inf
+    mu: float = 0.0
+    terod: float = 0.0
+    cerod: float = 0.0
+    ym: float = 0.0
+    pr: float = 0.0
+    title: str = ""
+    loc: Loc = NOLOC
+    needs_eos = True
+
+
+@dataclass(kw_only=True)
+class MatElastic:
+    mid: int
+    ro: float = 0.0
+    e: float = 0.0
+    pr: float = 0.0
+    da: float = 0.0
+    db: float = 0.0
+    efunc: int = 0
+    cnvt: float = 0.001
+    iterlm: int = 3
+    title: str = ""
+    loc: Loc = NOLOC
+    needs_eos = False
+
+
+@dataclass(kw_only=True)
+class MatPlasticKinematic:
+    mid: int
+    ro: float = 0.0
+    e: float = 0.0
+    pr: float = 0.0
+    sigy: float = 0.0
+    etan: float = 0.0
+    beta: float = 0.0
+    src: float = 0.0
+    srp: float = 0.0
+    fs: float = 0.0
+    vp: float = 0.0
+    title: str = ""
+    loc: Loc = NOLOC
+    needs_eos = False
+
+
+@dataclass(kw_only=True)
+class MatElasticPlasticHydro:
+    """PC: zero is stored as -inf (no cutoff), as the manual documents."""
+    mid: int
+    ro: float = 0.0
+    g: float = 0.0
+    sigy: float = 0.0
+    eh: float = 0.0
+    pc: float = -math.inf
+    fs: float = 0.0
+    charl: float = 0.0
+    eps: np.ndarray = field(default_factory=lambda: np.zeros(16))
+    es: np.ndarray = field(default_factory=lambda: np.zeros(16))
+    title: str = ""
+    loc: Loc = NOLOC
+    needs_eos = True
+
+
+# ----------------------------------------------------------------- equations of state
+
+@dataclass(kw_only=True)
+class EosLinearPolynomial:
+    eosid: int
+    c0: float = 0.0
+    c1: float = 0.0
+    c2: float = 0.0
+    c3: float = 0.0
+    c4: float = 0.0
+    c5: float = 0.0
+    c6: float = 0.0
+    e0: float = 0.0
+    v0: float = 1.0
+    title: str = ""
+    loc: Loc = NOLOC
+
+
+@dataclass(kw_only=True)
+class EosGruneisen:
+    eosid: int
+    c: float = 0.0
+    s1: float = 0.0
+    s2: float = 0.0
+    s3: float = 0.0
+    gamao: float = 0.0
+    a: float = 0.0
+    e0: float = 0.0
+    v0: float = 1.0
+    lcid: int = 0
+    title: str = ""
+    loc: Loc = NOLOC
+
+
+@dataclass(kw_only=True)
+class EosMurnaghan:
+    eosid: int
+    gamma: float = 0.0
+    k0: float = 0.0
+    v0: float = 1.0
+    title: str = ""
+    loc: Loc = NOLOC
+
+
+@dataclass(kw_only=True)
+class EosIdealGas:
+    eosid: int
+    cv0: float = 0.0
+    cp0: float = 0.0
+    cl: float = 0.0
+    cq: float = 0.0
+    t0: float = 0.0
+    v0: float = 1.0
+    vc0: float = 0.0
+    adiab: int = 0
+    title: str = ""
+    loc: Loc = NOLOC
+
+
+# ----------------------------------------------------------------- tables
+
+@dataclass(kw_only=True)
+class _Rows:
+    """Where each table row came from, so checks can name FILE:LINE."""
+    line: np.ndarray = _ints()
+    file_index: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int32))
+    files: tuple[str, ...] = ()
+    loc: Loc = NOLOC
+
+    def where(self, i: int) -> Loc:
+        if len(self.line) == 0:
+            return self.loc
+        return self.files[int(self.file_index[i])], int(self.line[i])
+
+
+@dataclass(kw_only=True)
+class Nodes(_Rows):
+    nid: np.ndarray = _ints()
+    x: np.ndarray = _f64(3)
+    tc: np.ndarray = _ints()
+    rc: np.ndarray = _ints()
+
+    def __len__(self):
+        return len(self.nid)
+
+
+@dataclass(kw_only=True)
+class SphElements(_Rows):
+    """mass as read: a negative value is a volume (the _VOLUME option stores -|V|)."""
+    nid: np.ndarray = _ints()
+    pid: np.ndarray = _ints()
+    mass: np.ndarray = _f64()
+
+    def __len__(self):
+        return len(self.nid)
+
+
+@dataclass(kw_only=True)
+class InitialVelocityNodes(_Rows):
+    nid: np.ndarray = _ints()
+    v: np.ndarray = _f64(3)
+    vr: np.ndarray = _f64(3)
+    icid: np.ndarray = _ints()
+
+    def __len__(self):
+        return len(self.nid)
+
+
+# ----------------------------------------------------------------- geometry helpers
+
+@dataclass(kw_only=True)
+class DefineSphMeshBox:
+    xmin: float = 0.0
+    ymin: float = 0.0
+    zmin: float = 0.0
+    xlen: float = 0.0
+    ylen: float = 0.0
+    zlen: float = 0.0
+    ipid: int = 0
+    nx: int = 0
+    ny: int = 0
+    nz: int = 0
+    idseg: int = 0
+    sfsp: float = 0.0
+    title: str = ""
+    loc: Loc = NOLOC
+
+    def count(self, idim: int) -> int:
+        nz = self.nz if idim == 3 else 1
+        return max(self.nx, 0) * max(self.ny, 0) * max(nz, 0)
+
+    def cell_volume(self, idim: int) -> float:
+        """Sub-cell volume; in 2D an area times unit depth."""
+        v = (self.xlen / self.nx) * (self.ylen / self.ny)
+        return v * (self.zlen / self.nz) if idim == 3 else v
+
+    def centres(self, idim: int) -> np.ndarray:
+        """Sub-cell centres, x varying fastest, then y, then z."""
+        nz = self.nz if idim == 3 else 1
+        xs = self.xmin + (np.arange(self.nx) + 0.5) * (self.xlen / self.nx)
+        ys = self.ymin + (np.arange(self.ny) + 0.5) * (self.ylen / self.ny)
+        if idim == 3:
+            zs = self.zmin + (np.arange(nz) + 0.5) * (self.zlen / nz)
+        else:
+            zs = np.array([self.zmin])
+        z, y, x = np.meshgrid(zs, ys, xs, indexing="ij")
+        return np.column_stack([x.ravel(), y.ravel(), z.ravel()])
+
+
+@dataclass(kw_only=True)
+class DefineCurve:
+    """Scaled curve: abscissa SFA*(A+OFFA), ordinate SFO*(O+OFFO)."""
+    lcid: int
+    sidr: int = 0
+    sfa: float = 1.0
+    sfo: float = 1.0
+    offa: float = 0.0
+    offo: float = 0.0
+    dattyp: int = 0
+    lcint: int = 0
+    title: str = ""
+    a: np.ndarray = _f64()
+    o: np.ndarray = _f64()
+    loc: Loc = NOLOC
+
+    def abscissa(self) -> np.ndarray:
+        return self.sfa * (self.a + self.offa)
+
+    def ordinate(self) -> np.ndarray:
+        return self.sfo * (self.o + self.offo)
+
+    def value(self, t):
+        """Piecewise linear, held constant beyond the first and last points."""
+        return np.interp(t, self.abscissa(), self.ordinate())
+
+
+@dataclass(kw_only=True)
+class DefineBox:
+    boxid: int
+    xmn: float = 0.0
+    xmx: float = 0.0
+    ymn: float = 0.0
+    ymx: float = 0.0
+    zmn: float = 0.0
+    zmx: float = 0.0
+    title: str = ""
+    loc: Loc = NOLOC
+
+    def contains(self, x: np.ndarray) -> np.ndarray:
+        lo = np.array([self.xmn, self.ymn, self.zmn])
+        hi = np.array([self.xmx, self.ymx, self.zmx])
+        return np.all((x >= lo) & (x <= hi), axis=1)
+
+
+# ----------------------------------------------------------------- loads, boundaries
+
+@dataclass(kw_only=True)
+class LoadBody:
+    """dof: 0, 1, 2 for *LOAD_BODY_X, _Y, _Z."""
+    dof: int
+    lcid: int = 0
+    sf: float = 1.0
+    lciddr: int = 0
+    xc: float = 0.0
+    yc: float = 0.0
+    zc: float = 0.0
+    cid: int = 0
+    loc: Loc = NOLOC
+
+
+@dataclass(kw_only=True)
+class DampingGlobal:
+    lcid: int = 0
+    valdmp: float = 0.0
+    stx: float = 0.0
+    sty: float = 0.0
+    stz: float = 0.0
+    srx: float = 0.0
+    sry: float = 0.0
+    srz: float = 0.0
+    loc: Loc = NOLOC
+
+
+@dataclass(kw_only=True)
+class SymmetryPlane:
+    vtx: float = 0.0
+    vty: float = 0.0
+    vtz: float = 0.0
+    vhx: float = 0.0
+    vhy: float = 0.0
+    vhz: float = 0.0
+    loc: Loc = NOLOC
+
+
+@dataclass(kw_only=True)
+class SpcNode:
+    nid: int
+    cid: int = 0
+    dofx: int = 0
+    dofy: int = 0
+    dofz: int = 0
+    dofrx: int = 0
+    dofry: int = 0
+    dofrz: int = 0
+    id: int = 0
+    heading: str = ""
+    loc: Loc = NOLOC
+
+
+@dataclass(kw_only=True)
+class SpcSet:
+    nsid: int
+    cid: int = 0
+    dofx: int = 0
+    dofy: int = 0
+    dofz: int = 0
+    dofrx: int = 0
+    dofry: int = 0
+    dofrz: int = 0
+    id: int = 0
+    heading: str = ""
+    loc: Loc = NOLOC
+
+
+@dataclass(kw_only=True)
+class NodeSet:
+    sid: int
+    da1: float = 0.0
+    da2: float = 0.0
+    da3: float = 0.0
+    da4: float = 0.0
+    solver: str = "MECH"
+    its: int = 0
+    nodes: np.ndarray = _ints()
+    title: str = ""
+    loc: Loc = NOLOC
+
+
+@dataclass(kw_only=True)
+class PartSet:
+    sid: int
+    da1: float = 0.0
+    da2: float = 0.0
+    da3: float = 0.0
+    da4: float = 0.0
+    solver: str = "MECH"
+    parts: np.ndarray = _ints()
+    title: str = ""
+    loc: Loc = NOLOC
+
+
+@dataclass(kw_only=True)
+class RigidwallPlanar:
+    id: int = 0
+    title: str = ""
+    nsid: int = 0
+    nsidex: int = 0
+    boxid: int = 0
+    offset: float = 0.0
+    birth: float = 0.0
+    death: float = 1.0e20
+    rwksf: float = 1.0
+    xt: float = 0.0
+    yt: float = 0.0
+    zt: float = 0.0
+    xh: float = 0.0
+    yh: float = 0.0
+    zh: float = 0.0
+    fric: float = 0.0
+    wvel: float = 0.0
+    loc: Loc = NOLOC
+
+    def normal(self) -> np.ndarray:
+        n = np.array([self.xh - self.xt, self.yh - self.yt, self.zh - self.zt], dtype=float)
+        length = np.linalg.norm(n)
+        return n / length if length > 0 else n
+
+
+@dataclass(kw_only=True)
+class InitialVelocity:
+    nsid: int = 0
+    nsidex: int = 0
+    boxid: int = 0
+    irigid: int = 0
+    icid: int = 0
+    vx: float = 0.0
+    vy: float = 0.0
+    vz: float = 0.0
+    vxr: float = 0.0
+    vyr: float = 0.0
+    vzr: float = 0.0
+    vxe: float = 0.0
+    vye: float = 0.0
+    vze: float = 0.0
+    vxre: float = 0.0
+    vyre: float = 0.0
+    vzre: float = 0.0
+    loc: Loc = NOLOC
+
+
+# ----------------------------------------------------------------- output requests
+
+@dataclass(kw_only=True)
+class DatabaseBinaryD3plot:
+    dt: float = 0.0
+    lcdt: int = 0
+    beam: int = 0
+    npltc: int = 0
+    psetid: int = 0
+    ioopt: int = 0
+    rate: float = 0.0
+    cutoff: float = 0.0
+    window: float = 0.0
+    type: int = 0
+    pset: int = 0
+    loc: Loc = NOLOC
+
+
+@dataclass(kw_only=True)
+class DatabaseGlstat:
+    dt: float = 0.0
+    binary: int = 1
+    lcur: int = 0
+    ioopt: int = 1
+    loc: Loc = NOLOC
+
+
+Material = MatNull | MatElastic | MatPlasticKinematic | MatElasticPlasticHydro
+Eos = EosLinearPolynomial | EosGruneisen | EosMurnaghan | EosIdealGas

@@ -1,0 +1,173 @@
+"""The typed scene: everything a deck says, with defaults filled in."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .keywords import (
+    ControlBulkViscosity, ControlSPH, ControlTermination, ControlTimestep,
+    DampingGlobal, DatabaseBinaryD3plot, DatabaseGlstat, DefineBox, DefineCurve,
+    DefineSphMeshBox, Eos, InitialVelocity, InitialVelocityNodes, LoadBody,
+    Material, Nodes, NodeSet, Part, PartSet, RigidwallPlanar, SectionSPH,
+    SpcNode, SpcSet, SphElements, SymmetryPlane,
+)
+
+
+@dataclass
+class Particles:
+    nid: np.ndarray   # int64[N]
+    pid: np.ndarray   # int64[N]
+    x: np.ndarray     # float64[N, 3]
+    mass: np.ndarray  # float64[N]
+
+    def __len__(self):
+        return len(self.nid)
+
+
+@dataclass(kw_only=True)
+class Scene:
+    title: str = ""
+    source: str = ""
+    deck_dir: str = "."
+    termination: ControlTermination | None = None
+    timestep: ControlTimestep = field(default_factory=ControlTimestep)
+    sph: ControlSPH = field(default_factory=ControlSPH)
+    bulk_viscosity: ControlBulkViscosity = field(default_factory=ControlBulkViscosity)
+    sections: dict[int, SectionSPH] = field(default_factory=dict)
+    parts: dict[int, Part] = field(default_factory=dict)
+    materials: dict[int, Material] = field(default_factory=dict)
+    eos: dict[int, Eos] = field(default_factory=dict)
+    nodes: Nodes = field(default_factory=Nodes)
+    sph_elements: SphElements = field(default_factory=SphElements)
+    mesh_boxes: list[DefineSphMeshBox] = field(default_factory=list)
+    curves: dict[int, DefineCurve] = field(default_factory=dict)
+    boxes: dict[int, DefineBox] = field(default_factory=dict)
+    body_loads: list[LoadBody] = field(default_factory=list)
+    body_load_parts: int | None = None
+    body_load_parts_loc: tuple[str, int] = ("", 0)
+    damping: DampingGlobal | None = None
+    symmetry_planes: list[SymmetryPlane] = field(default_factory=list)
+    spc_nodes: list[SpcNode] = field(default_factory=list)
+    spc_sets: list[SpcSet] = field(default_factory=list)
+    node_sets: dict[int, NodeSet] = field(default_factory=dict)
+    part_sets: dict[int, PartSet] = field(default_factory=dict)
+    rigidwalls: list[RigidwallPlanar] = field(default_factory=list)
+    initial_velocities: list[InitialVelocity] = field(default_factory=list)
+    initial_velocity_nodes: InitialVelocityNodes = field(default_factory=InitialVelocityNodes)
+    d3plot: DatabaseBinaryD3plot | None = None
+    glstat: DatabaseGlstat | None = None
+    parameters: dict[str, object] = field(default_factory=dict)
+    warnings: list[str] = field(default_factory=list)
+    user_h: str | None = None
+    # where *TITLE and friends were written, for error messages about the deck as a whole
+    loc: tuple[str, int] = ("", 0)
+
+    # ------------------------------------------------------------ particles
+
+    @property
+    def idim(self) -> int:
+        return self.sph.idim
+
+    def part_mass_density(self, pid: int) -> float:
+        """RO of the part's material."""
+        return float(self.materials[self.parts[pid].mid].ro)
+
+    def _first_generated_nid(self) -> int:
+        top = int(self.nodes.nid.max()) if len(self.nodes.nid) else 0
+        return top + 1
+
+    def mesh_box_nids(self) -> list[np.ndarray]:
+        """Node ids of the mesh-box particles: consecutive above the largest *NODE id."""
+        start = self._first_generated_nid()
+        out = []
+        for box in self.mesh_boxes:
+            n = box.count(self.sph.idim)
+            out.append(np.arange(start, start + n, dtype=np.int64))
+            start += n
+        return out
+
+    def element_masses(self) -> np.ndarray:
+        """*ELEMENT_SPH masses with volumes (negative MASS) turned into RO x volume."""
+        el = self.sph_elements
+        mass = np.array(el.mass, dtype=np.float64, copy=True)
+        neg = mass < 0
+        if neg.any():
+            pids = np.unique(el.pid[neg])
+            ro = np.array([self.part_mass_density(int(p)) if int(p) in self.parts
+                           and self.parts[int(p)].mid in self.materials else np.nan
+                           for p in pids])
+            mass[neg] = -mass[neg] * ro[np.searchsorted(pids, el.pid[neg])]
+        return mass
+
+    def particles(self) -> Particles:
+        """*ELEMENT_SPH particles in deck order, then the mesh boxes in deck order."""
+        el = self.sph_elements
+        nodes = self.nodes
+        if len(el):
+            order = np.argsort(nodes.nid, kind="stable")
+            pos = np.searchsorted(nodes.nid, el.nid, sorter=order)
+            pos = np.minimum(pos, max(len(order) - 1, 0))
+            idx = order[pos] if len(order) else np.zeros(0, dtype=np.int64)
+            if len(order) == 0 or np.any(nodes.nid[idx] != el.nid):
+                raise KeyError("an *ELEMENT_SPH node is not defined by *NODE (run validate())")
+            x_el = nodes.x[idx]
+        else:
+            x_el = np.zeros((0, 3))
+        nids = [el.nid.astype(np.int64)]
+        pids = [el.pid.astype(np.int64)]
+        xs = [x_el]
+        masses = [self.element_masses()]
+        idim = self.sph.idim
+        for box, ids in zip(self.mesh_boxes, self.mesh_box_nids()):
+            nids.append(ids)
+            pids.append(np.full(len(ids), box.ipid, dtype=np.int64))
+            xs.append(box.centres(idim) if len(ids) else np.zeros((0, 3)))
+            ro = self.part_mass_density(box.ipid) if box.ipid in self.parts else np.nan
+            vol = box.cell_volume(idim) if len(ids) else 0.0
+            masses.append(np.full(len(ids), ro * vol))
+        return Particles(
+            nid=np.concatenate(nids), pid=np.concatenate(pids),
+            x=np.concatenate(xs).reshape(-1, 3), mass=np.concatenate(masses),
+        )
+
+    # ------------------------------------------------------------ sets, constraints
+
+    def all_node_ids(self) -> np.ndarray:
+        """*NODE ids and the mesh-box particle ids, sorted."""
+        parts = [self.nodes.nid] + self.mesh_box_nids()
+        return np.unique(np.concatenate(parts).astype(np.int64))
+
+    def node_set(self, sid: int) -> np.ndarray:
+        """Node ids of a *SET_NODE; sid 0 means every node (mesh-box particles included)."""
+        if sid == 0:
+            return self.all_node_ids()
+        return self.node_sets[sid].nodes
+
+    def part_set(self, sid: int) -> np.ndarray:
+        """Part ids of a *SET_PART; sid 0 means every part."""
+        if sid == 0:
+            return np.array(sorted(self.parts), dtype=np.int64)
+        return self.part_sets[sid].parts
+
+    def spc_arrays(self) -> tuple[np.ndarray, np.ndarray]:
+        """Fixed translational DOFs: (unique nid int64[K], dof bool[K, 3])."""
+        nids = []
+        dofs = []
+        for spc in self.spc_nodes:
+            nids.append(np.array([spc.nid], dtype=np.int64))
+            dofs.append(np.array([[spc.dofx != 0, spc.dofy != 0, spc.dofz != 0]]))
+        for spc in self.spc_sets:
+            ids = self.node_set(spc.nsid)
+            nids.append(ids.astype(np.int64))
+            row = np.array([spc.dofx != 0, spc.dofy != 0, spc.dofz != 0])
+            dofs.append(np.tile(row, (len(ids), 1)))
+        if not nids:
+            return np.zeros(0, dtype=np.int64), np.zeros((0, 3), dtype=bool)
+        nid = np.concatenate(nids)
+        dof = np.concatenate(dofs).reshape(-1, 3)
+        uniq, inv = np.unique(nid, return_inverse=True)
+        out = np.zeros((len(uniq), 3), dtype=bool)
+        np.logical_or.at(out, inv, dof)
+        return uniq, out

@@ -1,0 +1,289 @@
+"""Cross-reference and value checks on a Scene; each failure is one InputError."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import keywords as k
+from .errors import InputError
+from .scene import Scene
+
+KEYWORD_OF = {
+    k.ControlTermination: "CONTROL_TERMINATION", k.ControlTimestep: "CONTROL_TIMESTEP",
+    k.ControlSPH: "CONTROL_SPH", k.ControlBulkViscosity: "CONTROL_BULK_VISCOSITY",
+    k.SectionSPH: "SECTION_SPH", k.Part: "PART", k.MatNull: "MAT_NULL",
+    k.MatElastic: "MAT_ELASTIC", k.MatPlasticKinematic: "MAT_PLASTIC_KINEMATIC",
+    k.MatElasticPlasticHydro: "MAT_ELASTIC_PLASTIC_HYDRO",
+    k.EosLinearPolynomial: "EOS_LINEAR_POLYNOMIAL", k.EosGruneisen: "EOS_GRUNEISEN",
+    k.EosMurnaghan: "EOS_MURNAGHAN", k.EosIdealGas: "EOS_IDEAL_GAS", k.Nodes: "NODE",
+    k.SphElements: "ELEMENT_SPH", k.DefineSphMeshBox: "DEFINE_SPH_MESH_BOX",
+    k.DefineCurve: "DEFINE_CURVE", k.DefineBox: "DEFINE_BOX", k.LoadBody: "LOAD_BODY",
+    k.DampingGlobal: "DAMPING_GLOBAL", k.SymmetryPlane: "BOUNDARY_SPH_SYMMETRY_PLANE",
+    k.SpcNode: "BOUNDARY_SPC_NODE", k.SpcSet: "BOUNDARY_SPC_SET", k.NodeSet: "SET_NODE_LIST",
+    k.PartSet: "SET_PART_LIST", k.RigidwallPlanar: "RIGIDWALL_PLANAR",
+    k.InitialVelocity: "INITIAL_VELOCITY", k.InitialVelocityNodes: "INITIAL_VELOCITY_NODE",
+    k.DatabaseBinaryD3plot: "DATABASE_BINARY_D3PLOT", k.DatabaseGlstat: "DATABASE_GLSTAT",
+}
+
+
+def _name(obj) -> str:
+    if isinstance(obj, k.LoadBody):
+        return "LOAD_BODY_" + "XYZ"[obj.dof]
+    if isinstance(obj, k.SectionSPH) and obj.user:
+        return "SECTION_SPH_USER"
+    return KEYWORD_OF.get(type(obj), type(obj).__name__)
+
+
+def _fail(obj, field, message, loc=None):
+    file, line = loc if loc is not None else obj.loc
+    return InputError(message, file=file or None, line=line or None, keyword=_name(obj),
+                      field=field)
+
+
+class _Checker:
+    def __init__(self, scene: Scene, for_run: bool):
+        self.s = scene
+        self.for_run = for_run
+        self.start = scene.loc if scene.loc[0] else (scene.source, 1)
+
+    def ref(self, obj, field, value, table, what, zero_ok=True):
+        if value == 0 and zero_ok:
+            return
+        if value not in table:
+            raise _fail(obj, field, f"{field.upper()} {value} does not name any {what}")
+
+    def run(self):
+        s = self.s
+        self.controls()
+        self.sections()
+        self.materials()
+        self.parts()
+        self.tables()
+        self.mesh_boxes()
+        self.curves_boxes()
+        self.sets()
+        self.loads_boundaries()
+        if self.for_run:
+            self.runnable()
+        return s
+
+    def controls(self):
+        s = self.s
+        sph = s.sph
+        if sph.idim not in (2, -2, 3):
+            raise _fail(sph, "idim", f"IDIM {sph.idim}: must be 3 (3D), 2 (plane strain) "
+                        "or -2 (axisymmetric)")
+        if sph.ncbs < 1:
+            raise _fail(sph, "ncbs", f"NCBS {sph.ncbs} must be >= 1")
+        self.ref(sph, "boxid", sph.boxid, s.boxes, "*DEFINE_BOX")
+        ts = s.timestep
+        if ts.tssfac < 0:
+            self.ref(ts, "tssfac", int(-ts.tssfac), s.curves, "*DEFINE_CURVE (negative TSSFAC)")
+        self.ref(ts, "lctm", ts.lctm, s.curves, "*DEFINE_CURVE")
+        bv = s.bulk_viscosity
+        if bv.q1 < 0 or bv.q2 < 0:
+            raise _fail(bv, "q1" if bv.q1 < 0 else "q2", "viscosity coefficients must be >= 0")
+        if s.termination is not None:
+            t = s.termination
+            if t.endtim < 0:
+                raise _fail(t, "endtim", f"ENDTIM {t.endtim} is negative")
+        if s.d3plot is not None:
+            d = s.d3plot
+            self.ref(d, "lcdt", d.lcdt, s.curves, "*DEFINE_CURVE")
+            self.ref(d, "psetid", d.psetid, s.part_sets, "*SET_PART")
+            if d.dt < 0:
+                raise _fail(d, "dt", f"DT {d.dt} is negative")
+        if s.glstat is not None and s.glstat.dt < 0:
+            raise _fail(s.glstat, "dt", f"DT {s.glstat.dt} is negative")
+
+    def sections(self):
+        for sec in self.s.sections.values():
+            if sec.cslh < 1.0:
+                raise _fail(sec, "cslh", f"CSLH {sec.cslh} is below 1.0")
+            if sec.hmin <= 0:
+                raise _fail(sec, "hmin", f"HMIN {sec.hmin} must be > 0")
+            if sec.hmax < sec.hmin:
+                raise _fail(sec, "hmax", f"HMAX {sec.hmax} is smaller than HMIN {sec.hmin}")
+            if sec.sphini < 0:
+                raise _fail(sec, "sphini", f"SPHINI {sec.sphini} is negative")
+            if sec.sphkern not in (0, 1, 2, 3):
+                raise _fail(sec, "sphkern", f"SPHKERN {sec.sphkern}: expected 0, 1, 2 or 3")
+
+    def materials(self):
+        for mat in self.s.materials.values():
+            if not mat.ro > 0:
+                raise _fail(mat, "ro", f"density RO {mat.ro} must be > 0")
+        for eos in self.s.eos.values():
+            if hasattr(eos, "v0") and not eos.v0 > 0:
+                raise _fail(eos, "v0", f"V0 {eos.v0} must be > 0")
+
+    def parts(self):
+        s = self.s
+        for part in s.parts.values():
+            self.ref(part, "secid", part.secid, s.sections, "*SECTION_SPH", zero_ok=False)
+            self.ref(part, "mid", part.mid, s.materials, "material (*MAT_...)", zero_ok=False)
+            self.ref(part, "eosid", part.eosid, s.eos, "*EOS_...")
+            mat = s.materials[part.mid]
+            if getattr(mat, "needs_eos", False) and part.eosid == 0:
+                raise _fail(part, "eosid", f"part {part.pid} uses *{_name(mat)} (MID {part.mid}),"
+                            " which needs an equation of state: set EOSID")
+
+    def _dupes(self, rows, ids, what):
+        if len(ids) < 2:
+            return
+        order = np.argsort(ids, kind="stable")
+        sorted_ids = ids[order]
+        same = np.flatnonzero(sorted_ids[1:] == sorted_ids[:-1])
+        if len(same):
+            second = int(order[same[0] + 1])
+            first = rows.where(int(order[same[0]]))
+            raise _fail(rows, "nid", f"duplicate {what} {ids[second]} (first at "
+                        f"{first[0]}:{first[1]})", loc=rows.where(second))
+
+    def tables(self):
+        s = self.s
+        nodes, el = s.nodes, s.sph_elements
+        self._dupes(nodes, nodes.nid, "node id")
+        self._dupes(el, el.nid, "SPH element id")
+        if len(el):
+            known = np.isin(el.nid, nodes.nid)
+            if not known.all():
+                i = int(np.flatnonzero(~known)[0])
+                raise _fail(el, "nid", f"NID {el.nid[i]} is not defined by *NODE",
+                            loc=el.where(i))
+            pids = np.array(sorted(s.parts), dtype=np.int64)
+            known = np.isin(el.pid, pids)
+            if not known.all():
+                i = int(np.flatnonzero(~known)[0])
+                raise _fail(el, "pid", f"PID {el.pid[i]} does not name any *PART",
+                            loc=el.where(i))
+            zero = el.mass == 0
+            if zero.any():
+                i = int(np.flatnonzero(zero)[0])
+                raise _fail(el, "mass", "MASS is 0: give a mass (> 0) or a volume (< 0)",
+                            loc=el.where(i))
+            bad = ~np.isfinite(el.mass)
+            if bad.any():
+                i = int(np.flatnonzero(bad)[0])
+                raise _fail(el, "mass", "MASS is not finite", loc=el.where(i))
+        ivn = s.initial_velocity_nodes
+        if len(ivn):
+            known = np.isin(ivn.nid, s.all_node_ids())
+            if not known.all():
+                i = int(np.flatnonzero(~known)[0])
+                raise _fail(ivn, "nid", f"NID {ivn.nid[i]} is not a node", loc=ivn.where(i))
+            if np.any(ivn.icid != 0):
+                i = int(np.flatnonzero(ivn.icid != 0)[0])
+                raise _fail(ivn, "icid", "local coordinate systems (ICID) are not supported",
+                            loc=ivn.where(i))
+
+    def mesh_boxes(self):
+        s = self.s
+        idim = s.sph.idim
+        for box in s.mesh_boxes:
+            self.ref(box, "ipid", box.ipid, s.parts, "*PART", zero_ok=False)
+            counts = [("nx", box.nx), ("ny", box.ny)] + ([("nz", box.nz)] if idim == 3 else [])
+            for name, n in counts:
+                if n < 1:
+                    raise _fail(box, name, f"{name.upper()} {n} must be >= 1")
+            lens = [("xlen", box.xlen), ("ylen", box.ylen)] + \
+                ([("zlen", box.zlen)] if idim == 3 else [])
+            for name, v in lens:
+                if not v > 0:
+                    raise _fail(box, name, f"{name.upper()} {v} must be > 0")
+            if box.idseg != 0:
+                raise _fail(box, "idseg", "IDSEG (segment-set trimming) is not supported")
+
+    def curves_boxes(self):
+        for c in self.s.curves.values():
+            a = c.abscissa()
+            if np.any(np.diff(a) < 0):
+                raise _fail(c, "a", "abscissa values must not decrease")
+            if c.sfa < 0:
+                raise _fail(c, "sfa", "SFA must be > 0")
+        for b in self.s.boxes.values():
+            for lo, hi in (("xmn", "xmx"), ("ymn", "ymx"), ("zmn", "zmx")):
+                if getattr(b, hi) < getattr(b, lo):
+                    raise _fail(b, hi, f"{hi.upper()} is smaller than {lo.upper()}")
+
+    def sets(self):
+        s = self.s
+        if s.node_sets:
+            all_nodes = s.all_node_ids()
+            for ns in s.node_sets.values():
+                known = np.isin(ns.nodes, all_nodes)
+                if not known.all():
+                    bad = ns.nodes[~known][0]
+                    raise _fail(ns, "nid", f"set {ns.sid} lists node {bad}, which is not a node")
+        for ps in s.part_sets.values():
+            for p in ps.parts:
+                if int(p) not in s.parts:
+                    raise _fail(ps, "pid", f"set {ps.sid} lists part {p}, which is not a *PART")
+
+    def loads_boundaries(self):
+        s = self.s
+        for lb in s.body_loads:
+            self.ref(lb, "lcid", lb.lcid, s.curves, "*DEFINE_CURVE", zero_ok=False)
+            self.ref(lb, "lciddr", lb.lciddr, s.curves, "*DEFINE_CURVE")
+            if lb.cid != 0:
+                raise _fail(lb, "cid", "local coordinate systems (CID) are not supported")
+        if s.body_load_parts is not None:
+            if s.body_load_parts not in s.part_sets:
+                raise InputError(f"PSID {s.body_load_parts} does not name any *SET_PART",
+                                 file=self._loc_of_value()[0], line=self._loc_of_value()[1],
+                                 keyword="LOAD_BODY_PARTS", field="psid")
+        if s.damping is not None:
+            self.ref(s.damping, "lcid", s.damping.lcid, s.curves, "*DEFINE_CURVE")
+        for spc in s.spc_nodes:
+            if spc.nid not in self._node_lookup():
+                raise _fail(spc, "nid", f"NID {spc.nid} is not a node")
+            if spc.cid != 0:
+                raise _fail(spc, "cid", "local coordinate systems (CID) are not supported")
+        for spc in s.spc_sets:
+            self.ref(spc, "nsid", spc.nsid, s.node_sets, "*SET_NODE", zero_ok=False)
+            if spc.cid != 0:
+                raise _fail(spc, "cid", "local coordinate systems (CID) are not supported")
+        for rw in s.rigidwalls:
+            self.ref(rw, "nsid", rw.nsid, s.node_sets, "*SET_NODE")
+            self.ref(rw, "nsidex", rw.nsidex, s.node_sets, "*SET_NODE")
+            self.ref(rw, "boxid", rw.boxid, s.boxes, "*DEFINE_BOX")
+            if not np.any(rw.normal()):
+                raise _fail(rw, "xh", "the wall normal (head minus tail) is zero")
+        for iv in s.initial_velocities:
+            self.ref(iv, "nsid", iv.nsid, s.node_sets, "*SET_NODE")
+            self.ref(iv, "nsidex", iv.nsidex, s.node_sets, "*SET_NODE")
+            self.ref(iv, "boxid", iv.boxid, s.boxes, "*DEFINE_BOX")
+            if iv.icid != 0:
+                raise _fail(iv, "icid", "local coordinate systems (ICID) are not supported")
+        for sp in s.symmetry_planes:
+            if not any((sp.vhx - sp.vtx, sp.vhy - sp.vty, sp.vhz - sp.vtz)):
+                raise _fail(sp, "vhx", "the plane normal (head minus tail) is zero")
+
+    def _node_lookup(self):
+        if not hasattr(self, "_nodeset"):
+            self._nodeset = set(self.s.all_node_ids().tolist()) if self.s.spc_nodes else set()
+        return self._nodeset
+
+    def _loc_of_value(self):
+        loc = self.s.body_load_parts_loc
+        return loc if loc[0] else self.start
+
+    def runnable(self):
+        s = self.s
+        t = s.termination
+        if t is None:
+            raise InputError("no *CONTROL_TERMINATION: a run needs an end time (ENDTIM)",
+                             file=self.start[0], line=self.start[1],
+                             keyword="CONTROL_TERMINATION", field="endtim")
+        if t.endtim <= 0 and t.endcyc == 0:
+            raise _fail(t, "endtim", "ENDTIM must be > 0 (or ENDCYC > 0) for a run")
+        n = len(s.sph_elements) + sum(b.count(s.sph.idim) for b in s.mesh_boxes)
+        if n == 0:
+            raise InputError("the deck has no SPH particles (*ELEMENT_SPH or "
+                             "*DEFINE_SPH_MESH_BOX)", file=self.start[0], line=self.start[1],
+                             keyword="ELEMENT_SPH")
+
+
+def validate(scene: Scene, for_run: bool = False) -> Scene:
+    """Raise InputError on the first problem; ``for_run`` adds what only a run needs."""
+    return _Checker(scene, for_run).run()

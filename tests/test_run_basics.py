@@ -1,0 +1,210 @@
+"""The run as a user sees it: output files, ParaView, exit codes, conservation."""
+import json
+import os
+import shutil
+import subprocess
+import sys
+import textwrap
+
+import meshio
+import numpy as np
+import pytest
+
+from deckgen import f10
+
+HERE = os.path.dirname(__file__)
+ROOT = os.path.dirname(HERE)
+NAMES = ["h", "density", "pressure", "velocity", "displacement", "acceleration", "mass",
+         "part_id", "internal_energy", "neighbours", "div_v", "strain_rate"]
+
+
+def sphdyna(*args, cwd=None):
+    env = dict(os.environ)
+    env.pop("SPHDYNA_DEBUG", None)
+    return subprocess.run([sys.executable, "-m", "sphdyna", *map(str, args)], cwd=cwd,
+                          capture_output=True, text=True, env=env, timeout=900)
+
+
+def read_pvd(path):
+    import xml.etree.ElementTree as ET
+    root = ET.parse(path).getroot()
+    return [(float(d.get("timestep")), os.path.join(os.path.dirname(path), d.get("file")))
+            for d in root.iter("DataSet")]
+
+
+@pytest.fixture(scope="module")
+def dam_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("dam")
+    r = sphdyna("run", os.path.join(ROOT, "decks", "dam_break_2d.k"), "--out", out,
+                "-p", "NX=12", "--end-time", "0.05")
+    assert r.returncode == 0, r.stderr
+    return out, r
+
+
+def test_series_has_every_state_and_stable_names(dam_run):
+    out, _ = dam_run
+    states = read_pvd(out / "dam_break_2d.pvd")
+    times = [t for t, _ in states]
+    # D3PLOT DT = 0.02 over 0.05: t = 0, 0.02, 0.04 and the final time
+    assert times[0] == 0.0 and abs(times[-1] - 0.05) < 1e-12
+    assert np.allclose(times, [0.0, 0.02, 0.04, 0.05], rtol=0, atol=1e-12)
+    for _, f in states:
+        m = meshio.read(f)
+        assert set(NAMES) <= set(m.point_data)
+        n = m.points.shape[0]
+        assert n == 12 * 24
+        assert m.point_data["h"].shape == (n,) and np.all(m.point_data["h"] > 0)
+        assert m.point_data["strain_rate"].shape == (n, 6)
+        assert m.point_data["velocity"].shape == (n, 3)
+        # a 2D run stays in the x-y plane
+        assert np.all(m.points[:, 2] == 0) and np.all(m.point_data["velocity"][:, 2] == 0)
+    first = meshio.read(states[0][1])
+    # h0 = CSLH * spacing on a lattice (CSLH 1.3, spacing L/12)
+    assert np.allclose(first.point_data["h"], 1.3 * 0.146 / 12, rtol=1e-12)
+    assert np.allclose(first.point_data["mass"].sum(), 1000 * 0.146 * 0.292, rtol=1e-12)
+
+
+def test_glstat_rows(dam_run):
+    out, _ = dam_run
+    import csv
+    rows = list(csv.DictReader(open(out / "dam_break_2d_glstat.csv")))
+    t = np.array([float(r["time"]) for r in rows])
+    # *DATABASE_GLSTAT 0.01: t = 0, 0.01, ..., 0.05
+    assert np.allclose(t, np.arange(6) * 0.01, atol=1e-9)
+    mass = np.array([float(r["total_mass"]) for r in rows])
+    assert np.all(mass == mass[0])
+    ke = np.array([float(r["kinetic_energy"]) for r in rows])
+    assert ke[0] == 0 and np.all(ke[1:] > 0)
+    # the collapsing column turns potential energy into kinetic energy
+    pe = np.array([float(r["potential_energy"]) for r in rows])
+    assert pe[-1] < pe[0]
+
+
+@pytest.mark.skipif(shutil.which("pvpython") is None and not os.environ.get("CI"),
+                    reason="pvpython not installed (make test installs it)")
+def test_paraview_reads_the_series(dam_run, tmp_path):
+    out, _ = dam_run
+    script = tmp_path / "probe.py"
+    script.write_text(textwrap.dedent(f"""
+        from paraview.simple import PVDReader
+        r = PVDReader(FileName={str(out / 'dam_break_2d.pvd')!r})
+        r.UpdatePipelineInformation()
+        times = list(r.TimestepValues)
+        names = list(r.PointData.keys())
+        r.UpdatePipeline(times[-1])
+        n = r.GetDataInformation().GetNumberOfPoints()
+        rng = r.PointData['h'].GetRange()
+        import json
+        print("RESULT" + json.dumps({{"times": times, "names": names, "n": n, "h": rng}}))
+    """))
+    r = subprocess.run(["pvpython", "--force-offscreen-rendering", str(script)],
+                       capture_output=True, text=True, timeout=300)
+    line = [l for l in r.stdout.splitlines() if l.startswith("RESULT")]
+    assert line, r.stdout + r.stderr
+    res = json.loads(line[0][6:])
+    assert len(res["times"]) == 4 and abs(res["times"][-1] - 0.05) < 1e-9
+    assert "h" in res["names"] and "pressure" in res["names"]
+    assert res["n"] == 12 * 24
+    assert res["h"][0] > 0
+
+
+def free_cloud_deck(tmp_path, n=6, spacing=0.1, vel=(0.3, -0.2, 0.1), seed=0, extra=""):
+    """A cube of water with random initial velocities and no walls or loads."""
+    rng = np.random.default_rng(seed)
+    g = (np.arange(n) + 0.5) * spacing
+    X, Y, Z = np.meshgrid(g, g, g, indexing="ij")
+    pts = np.column_stack([X.ravel(), Y.ravel(), Z.ravel()])
+    pts += rng.uniform(-0.1, 0.1, pts.shape) * spacing
+    nid = np.arange(1, pts.shape[0] + 1)
+    v = rng.normal(0, 1, pts.shape) * 0.5 + np.array(vel)
+    lines = ["*KEYWORD", "*CONTROL_TERMINATION", f10(0.05),
+             "*DATABASE_BINARY_D3PLOT", f10(0.05), "*DATABASE_GLSTAT", f10(0.005),
+             "*PART", "cloud", f10(1, 1, 1, 1), "*SECTION_SPH", f10(1, 1.3),
+             "*MAT_NULL", f10(1, 1000.0, -1e9, 0.01),
+             "*EOS_MURNAGHAN", f10(1, 7.0, 1000.0 * 20.0 ** 2 / 7),
+             "*NODE"]
+    lines += [f"{i:>8d}{a:>16.8e}{b:>16.8e}{c:>16.8e}" for i, (a, b, c) in zip(nid, pts)]
+    lines += ["*ELEMENT_SPH"] + [f"{i:>8d}{1:>8d}{-spacing ** 3:>16.8e}" for i in nid]
+    lines += ["*INITIAL_VELOCITY_NODE"]
+    lines += [f10(int(i), float(a), float(b), float(c)) for i, (a, b, c) in zip(nid, v)]
+    lines += [extra, "*END"]
+    p = tmp_path / "cloud.k"
+    p.write_text("\n".join(lines) + "\n")
+    return p, v, pts
+
+
+def test_momentum_conserved_without_walls_or_loads(tmp_path):
+    deck, v0, _ = free_cloud_deck(tmp_path)
+    r = sphdyna("run", deck, "--out", tmp_path / "o")
+    assert r.returncode == 0, r.stderr
+    import csv
+    rows = list(csv.DictReader(open(tmp_path / "o" / "cloud_glstat.csv")))
+    m = 1000 * 0.1 ** 3
+    # the deck carries the velocities to 10 columns, so the reference is the state at t = 0
+    p0 = np.array([float(rows[0][f"momentum_{a}"]) for a in "xyz"])
+    assert np.allclose(p0, m * v0.sum(axis=0), rtol=1e-3)
+    scale = m * np.abs(v0).sum()
+    assert len(rows) == 11
+    for row in rows:
+        p = np.array([float(row[f"momentum_{a}"]) for a in "xyz"])
+        assert np.all(np.abs(p - p0) <= 1e-12 * scale), (row["time"], p - p0)
+        assert float(row["total_mass"]) == float(rows[0]["total_mass"])  # exactly
+    assert float(rows[0]["total_mass"]) == pytest.approx(m * 216, rel=1e-14)
+    last = meshio.read(sorted((tmp_path / "o").glob("cloud_*.vtu"))[-1])
+    # the pressure and viscosity did act (the run is not trivially free flight)
+    assert np.abs(last.point_data["acceleration"]).max() > 1.0
+
+
+def test_uniform_expansion_follows_deriv0_law(tmp_path):
+    """v = a x, no pressure: x(t) = x0 (1 + a t), so DERIV = 0 must give h = h0 (1 + a t)."""
+    n, dx, a = 14, 0.1, 2.0
+    g = (np.arange(n) - (n - 1) / 2) * dx
+    X, Y = np.meshgrid(g, g, indexing="ij")
+    pts = np.column_stack([X.ravel(), Y.ravel(), np.zeros(X.size)])
+    nid = np.arange(1, pts.shape[0] + 1)
+    T = 0.25
+    lines = ["*KEYWORD", "*CONTROL_TERMINATION", f10(T), "*CONTROL_SPH", f10(1, None, None, 2),
+             "*CONTROL_BULK_VISCOSITY", f10(0.0, 0.0),
+             "*DATABASE_BINARY_D3PLOT", f10(T / 5), "*PART", "cloud", f10(1, 1, 1, 1),
+             "*SECTION_SPH", f10(1, 1.2, 0.2, 5.0),
+             "*MAT_NULL", f10(1, 1.0, -1e9),
+             # p = 0 everywhere: a pressureless dust, so the velocity field stays a x
+             "*EOS_LINEAR_POLYNOMIAL", f10(1, 0.0, 0.0), f10(0.0, 0.0), "*NODE"]
+    lines += [f"{i:>8d}{x:>16.8e}{y:>16.8e}{0.0:>16.8e}" for i, (x, y, _) in zip(nid, pts)]
+    lines += ["*ELEMENT_SPH"] + [f"{i:>8d}{1:>8d}{dx * dx:>16.8e}" for i in nid]
+    lines += ["*INITIAL_VELOCITY_NODE"]
+    lines += [f10(int(i), float(a * x), float(a * y), 0.0) for i, (x, y, _) in zip(nid, pts)]
+    lines += ["*END"]
+    deck = tmp_path / "expand.k"
+    deck.write_text("\n".join(lines) + "\n")
+    r = sphdyna("run", deck, "--out", tmp_path / "o")
+    assert r.returncode == 0, r.stderr
+    h0 = 1.2 * dx
+    for t, f in read_pvd(tmp_path / "o" / "expand.pvd"):
+        m = meshio.read(f)
+        x0 = m.points[:, :2] - m.point_data["displacement"][:, :2]
+        # interior: the kernel support is complete (3 h0 from the edge of the cloud)
+        inner = np.all(np.abs(x0) < g.max() - 2.5 * h0, axis=1)
+        assert inner.sum() >= 16
+        hx = h0 * (1 + a * t)
+        assert np.allclose(m.point_data["h"][inner], hx, rtol=2e-3), (t, m.point_data["h"][inner].min() / hx)
+        # the SPH estimate of div v against a brute-force numpy sum over all pairs
+        # (1/rho_i) sum_j m_j (v_j - v_i) . grad_i W(r, (h_i + h_j)/2), cubic spline
+        xy, vel = m.points[:, :2], m.point_data["velocity"][:, :2]
+        h, mass, rho = m.point_data["h"], m.point_data["mass"], m.point_data["density"]
+        d = xy[:, None, :] - xy[None, :, :]
+        r = np.linalg.norm(d, axis=2)
+        hij = 0.5 * (h[:, None] + h[None, :])
+        q = r / hij
+        dwdq = np.where(q < 1, -3 * q + 2.25 * q * q, np.where(q < 2, -0.75 * (2 - q) ** 2, 0.0))
+        with np.errstate(invalid="ignore", divide="ignore"):
+            gradw = (10 / (7 * np.pi * hij ** 3) * dwdq / r)[:, :, None] * d
+        gradw[r == 0] = 0.0
+        dv = vel[None, :, :] - vel[:, None, :]
+        oracle = np.einsum("j,ijk,ijk->i", mass, dv, gradw) / rho
+        # the engine divides by the leapfrog's predicted density, the output carries the
+        # corrected one: they differ by O(dt^2), here (a dt ~ 0.05) about 0.2 %
+        assert np.allclose(m.point_data["div_v"][inner], oracle[inner], rtol=3e-3)
+        # and that estimate is the continuum 2 a / (1 + a t) to the lattice's discretisation
+        # error (1 % at h = 1.2 dx, growing as h/dx falls while h lags the spacing)
+        assert np.allclose(oracle[inner], 2 * a / (1 + a * t), rtol=2.5e-2)
