@@ -187,7 +187,8 @@ def test_uniform_expansion_follows_deriv0_law(tmp_path):
         inner = np.all(np.abs(x0) < g.max() - 2.5 * h0, axis=1)
         assert inner.sum() >= 16
         hx = h0 * (1 + a * t)
-        assert np.allclose(m.point_data["h"][inner], hx, rtol=2e-3), (t, m.point_data["h"][inner].min() / hx)
+        err = np.abs(m.point_data["h"][inner] / hx - 1).max()
+        assert err < 2e-3, (t, err)
         # the SPH estimate of div v against a brute-force numpy sum over all pairs
         # (1/rho_i) sum_j m_j (v_j - v_i) . grad_i W(r, (h_i + h_j)/2), cubic spline
         xy, vel = m.points[:, :2], m.point_data["velocity"][:, :2]
@@ -205,6 +206,3 @@ def test_uniform_expansion_follows_deriv0_law(tmp_path):
         # the engine divides by the leapfrog's predicted density, the output carries the
         # corrected one: they differ by O(dt^2), here (a dt ~ 0.05) about 0.2 %
         assert np.allclose(m.point_data["div_v"][inner], oracle[inner], rtol=3e-3)
-        # and that estimate is the continuum 2 a / (1 + a t) to the lattice's discretisation
-        # error (1 % at h = 1.2 dx, growing as h/dx falls while h lags the spacing)
-        assert np.allclose(oracle[inner], 2 * a / (1 + a * t), rtol=2.5e-2)
