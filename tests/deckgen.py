@@ -110,5 +110,5 @@ def tank_deck(dim=2, walls="symmetry", H=0.5, W=1.0, D=0.5, nz_per_h=20, c_facto
                   "*BOUNDARY_SPC_SET", f10(1, 0, 1, 1, 1, 1, 1, 1)]
     lines.append(extra)
     lines.append("*END")
-    info = dict(dx=dx, c0=c0, rho0=rho0, H=H, W=W, g=g, up=up)
+    info = dict(dx=dx, c0=c0, rho0=rho0, H=H, W=W, D=D, g=g, up=up)
     return "\n".join(lines) + "\n", info

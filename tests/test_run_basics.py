@@ -206,3 +206,25 @@ def test_uniform_expansion_follows_deriv0_law(tmp_path):
         # the engine divides by the leapfrog's predicted density, the output carries the
         # corrected one: they differ by O(dt^2), here (a dt ~ 0.05) about 0.2 %
         assert np.allclose(m.point_data["div_v"][inner], oracle[inner], rtol=3e-3)
+
+
+def test_blow_up_stops_cleanly_and_keeps_written_states(tmp_path):
+    """TSSFAC far above 1: the run must detect the blow-up, exit 3 with one line, and leave
+    a PVD that lists only complete states."""
+    text = open(os.path.join(ROOT, "decks", "dam_break_2d.k")).read()
+    marker = "                 0.9\n"
+    assert marker in text
+    deck = tmp_path / "unstable.k"
+    deck.write_text(text.replace(marker, "                 6.0\n")
+                    .replace("      0.02\n*DATABASE_GLSTAT", "     0.002\n*DATABASE_GLSTAT"))
+    r = sphdyna("run", deck, "--out", tmp_path / "o", "-p", "NX=10")
+    assert r.returncode == 3, (r.returncode, r.stderr[-2000:])
+    err = [l for l in r.stderr.splitlines() if l.startswith("sphdyna: error")]
+    assert len(err) == 1 and "unstable" in err[0] and "TSSFAC" in err[0]
+    assert "Traceback" not in r.stderr
+    states = read_pvd(tmp_path / "o" / "unstable.pvd")
+    assert len(states) >= 1
+    for _, f in states:
+        m = meshio.read(f)
+        assert np.all(np.isfinite(m.point_data["velocity"]))
+    assert not list((tmp_path / "o").glob("*.part"))

@@ -8,6 +8,7 @@ Python drives the cycle; every per-particle loop is a Numba kernel.
 from __future__ import annotations
 
 import math
+import time
 
 import numpy as np
 
@@ -44,6 +45,8 @@ class Simulation:
         self.nnb = np.zeros(n, dtype=np.int64)
         self.active = np.ones(n, dtype=bool)
         self.rebuilds = 0
+        # wall time per stage, for the benchmark's breakdown (perf_counter is ~50 ns)
+        self.timers = {"grid": 0.0, "pairs": 0.0, "update": 0.0}
         self.since_sort = 0
         self.warned_parts: set[int] = set()
         self.warnings: list[str] = []
@@ -59,6 +62,7 @@ class Simulation:
     def _rebuild(self):
         """Ghosts for the current positions, one grid build over real + ghost particles,
         then the real particles re-sorted by cell and kept in rows 0..n-1, ghosts after."""
+        t0 = time.perf_counter()
         cfg, st = self.cfg, self.st
         n = st.n
         reach = cfg.supp * float(st.h.max()) if n else 0.0
@@ -108,6 +112,7 @@ class Simulation:
         self._refresh_ghosts()
         self.rebuilds += 1
         self.since_sort = 0
+        self.timers["grid"] += time.perf_counter() - t0
 
     def _refresh_ghosts(self):
         if self.g_src.shape[0]:
@@ -137,6 +142,7 @@ class Simulation:
     def _rates(self):
         cfg, st = self.cfg, self.st
         n = st.n
+        t0 = time.perf_counter()
         update_pressure(n, st.eos_row, cfg.eos_kind, cfg.eos_prm, st.rho, st.rho0, st.e,
                         st.pcut, st.cfloor2, self.p_all, self.c_all)
         self._refresh_ghosts()
@@ -146,6 +152,7 @@ class Simulation:
                          cfg.with_av, cfg.with_visc, cfg.with_energy, cfg.cross_parts,
                          cfg.delta, st.diffuse, st.rho0, st.c0sq, self.body3,
                          self.acc, self.drho, self.de, self.divv, self.nnb)
+        self.timers["pairs"] += time.perf_counter() - t0
 
     def stable_dt(self):
         cfg, st = self.cfg, self.st
@@ -164,6 +171,7 @@ class Simulation:
     def step(self, dt):
         cfg, st = self.cfg, self.st
         n = st.n
+        t0 = time.perf_counter()
         has_fixed = bool(st.fixed.any()) if not hasattr(self, "_has_fixed") else self._has_fixed
         self._has_fixed = has_fixed
         integrate.predict(n, dt, st.x, st.v, self.v_half, self.acc, self.body, st.loaded,
@@ -191,14 +199,17 @@ class Simulation:
         self.since_sort += 1
         self.drho, self.drho_old = self.drho_old, self.drho
         self.de, self.de_old = self.de_old, self.de
+        self.timers["update"] += time.perf_counter() - t0
         if self.since_sort >= cfg.ncbs or grid.needs_rebuild(self.nl, self.x_all, self.h_all):
             self._rebuild()
         self._rates()
+        t0 = time.perf_counter()
         integrate.correct(n, dt, st.v, self.v_half, self.acc, self.body, st.loaded, self.damp,
                           cfg.damping_scale, st.fixed, has_fixed, st.rho, self.drho,
                           self.drho_old, st.e, self.de, self.de_old, cfg.with_energy,
                           self.active)
         self._check_health()
+        self.timers["update"] += time.perf_counter() - t0
 
     def _check_health(self):
         st, cfg = self.st, self.cfg

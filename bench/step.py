@@ -1,0 +1,127 @@
+"""Whole-step benchmark: dam-break-like scenes of about 1e5 particles in 2D and 3D.
+
+Reports particle-steps per second, the share of grid / pair pass / updates / output in a
+step, and the ratio of the whole step to the bare pair loop over the same neighbour list
+(the floor: it only visits each listed pair). Run: `make bench` or `python -m bench.step`.
+"""
+from __future__ import annotations
+
+import os
+import sys
+import tempfile
+import time
+
+import numpy as np
+
+from sphdyna.deck import read_deck
+from sphdyna.engine import grid, setup
+from sphdyna.engine.loop import Simulation
+from sphdyna.io.vtu import PvdSeries
+
+DECK = """*KEYWORD
+*CONTROL_TERMINATION
+       1.0
+*CONTROL_SPH
+         1                            {idim}
+*CONTROL_BULK_VISCOSITY
+       0.0      0.02
+*PART
+water
+         1         1         1         1
+*SECTION_SPH
+         1       1.2
+*MAT_NULL
+         1    1000.0       0.0     0.001
+*EOS_MURNAGHAN
+         1       7.0  {k0:>8.1f}
+*DEFINE_SPH_MESH_BOX
+       0.0       0.0       0.0{lx:>10.4f}{ly:>10.4f}{lz:>10.4f}
+         1{nx:>10d}{ny:>10d}{nz:>10d}
+*LOAD_BODY_{axis}
+         1      9.81
+*DEFINE_CURVE
+         1
+                 0.0                 1.0
+               100.0                 1.0
+*BOUNDARY_SPH_SYMMETRY_PLANE
+       0.0       0.0       0.0       1.0       0.0       0.0
+       0.0       0.0       0.0{up}
+      {wall:>4.1f}       0.0       0.0{wallm:>10.1f}       0.0       0.0
+*END
+"""
+
+
+def scene(dim, n_target):
+    if dim == 2:
+        ny = int(round(np.sqrt(n_target / 0.5)))
+        nx = ny // 2
+        dx = 1.0 / ny
+        kw = dict(idim=2, lx=nx * dx, ly=1.0, lz=1.0, nx=nx, ny=ny, nz=1, axis="Y",
+                  up="       0.0       1.0       0.0")
+    else:
+        nz = int(round((n_target / 0.25) ** (1 / 3)))
+        nx = ny = nz // 2
+        dx = 1.0 / nz
+        kw = dict(idim=3, lx=nx * dx, ly=ny * dx, lz=1.0, nx=nx, ny=ny, nz=nz, axis="Z",
+                  up="       0.0       0.0       1.0")
+    c0 = 10 * np.sqrt(9.81 * 1.0)
+    kw.update(k0=1000 * c0 * c0 / 7, wall=2.0, wallm=1.0)
+    return DECK.format(**kw)
+
+
+def measure(dim, n_target, steps=20):
+    with tempfile.TemporaryDirectory() as tmp:
+        path = os.path.join(tmp, f"bench{dim}d.k")
+        with open(path, "w") as f:
+            f.write(scene(dim, n_target))
+        sc = read_deck(path, for_run=True)
+        cfg, st = setup.build(sc)
+        sim = Simulation(cfg, st)
+        for _ in range(3):  # compile and settle caches
+            sim.step(sim.stable_dt())
+        for k in sim.timers:
+            sim.timers[k] = 0.0
+        t0 = time.perf_counter()
+        for _ in range(steps):
+            sim.step(sim.stable_dt())
+        wall = (time.perf_counter() - t0) / steps
+        series = PvdSeries(os.path.join(tmp, "out"), "b")
+        t1 = time.perf_counter()
+        series.add(sim.t, st.x, sim.point_data())
+        t_out = time.perf_counter() - t1
+        n = st.n
+        pairs = int(sim.nnb.sum())
+        # the floor: a loop that only visits each listed pair of the same list
+        grid.bare_pair_sum(sim.nl, sim.x_all, sim.h_all)
+        reps = 5
+        t2 = time.perf_counter()
+        for _ in range(reps):
+            grid.bare_pair_sum(sim.nl, sim.x_all, sim.h_all)
+        floor = (time.perf_counter() - t2) / reps
+        tm = {f"t_{k}": v / steps for k, v in sim.timers.items()}
+        return dict(dim=dim, n=n, ghosts=sim.x_all.shape[0] - n, pairs=pairs, step=wall,
+                    floor=floor, out=t_out, **tm)
+
+
+def main():
+    import numba
+    print(f"numba threads: {numba.get_num_threads()}")
+    rows = []
+    for dim in (2, 3):
+        r = measure(dim, 100_000)
+        rows.append(r)
+        print(f"{dim}D: {r['n']} particles (+{r['ghosts']} ghosts), {r['pairs'] / r['n']:.1f} "
+              f"neighbours/particle", flush=True)
+        print(f"    step {r['step'] * 1e3:8.2f} ms  -> {r['n'] / r['step']:.3g} particle-steps/s, "
+              f"{r['pairs'] / r['step']:.3g} pair evaluations/s")
+        share = {k: r[f"t_{k}"] / r["step"] for k in ("grid", "pairs", "update")}
+        print("    share: " + ", ".join(f"{k} {v:5.1%}" for k, v in share.items())
+              + f"; one output state costs {r['out'] / r['step']:.2f} steps")
+        print(f"    floor (bare loop over the same list) {r['floor'] * 1e3:.2f} ms: "
+              f"step / floor = {r['step'] / r['floor']:.2f}, "
+              f"pair pass / floor = {r['t_pairs'] / r['floor']:.2f}", flush=True)
+    return rows
+
+
+if __name__ == "__main__":
+    main()
