@@ -38,5 +38,15 @@ test-fast: install
 bench: install
 	$(BIN)/python -m bench
 
+# Reproducible reports (docs/validation.md, docs/studies.md and their pictures)
+validate: install
+	$(BIN)/python -m sphdyna.validation.run
+
+chart: install
+	$(BIN)/python -m sphdyna.validation.run --chart
+
+studies: install
+	$(BIN)/python -m sphdyna.studies.run
+
 clean:
 	rm -rf $(VENV) .numba_cache out build *.egg-info
