@@ -58,8 +58,6 @@ def _overrides(params):
 
 def _read(deck, params, for_run):
     from .deck import read_deck
-    if not os.path.exists(deck):
-        raise InputError("no such file", file=deck)
     return read_deck(deck, overrides=_overrides(params), for_run=for_run)
 
 

@@ -41,6 +41,7 @@ particles holding equal particle counts, so even "all particles in one cell"
 is split between threads.
 """
 
+from concurrent.futures import ThreadPoolExecutor
 from typing import NamedTuple
 
 import numba as nb
@@ -315,21 +316,22 @@ def _rows_for_cell(c, cells, keys, vals, mask, cell_start, cbox, offs, m, rows, 
 
 
 @nb.njit(cache=True, inline="always")
-def _d2(x, i, j, dim):
-    # explicit 2D/3D forms let LLVM vectorise the candidate loop; the sum order
+def _d2t(xt, i, j, dim):
+    # on the transposed copy xt[dim, N]: candidates j of a row are consecutive,
+    # so these are unit-stride vector loads, not gathers.  The sum order
     # ((dx^2 + dy^2) + dz^2) is the documented one (no fastmath here: no FMA)
     if dim == 3:
-        a = x[i, 0] - x[j, 0]
-        b = x[i, 1] - x[j, 1]
-        c = x[i, 2] - x[j, 2]
+        a = xt[0, i] - xt[0, j]
+        b = xt[1, i] - xt[1, j]
+        c = xt[2, i] - xt[2, j]
         return a * a + b * b + c * c
     if dim == 2:
-        a = x[i, 0] - x[j, 0]
-        b = x[i, 1] - x[j, 1]
+        a = xt[0, i] - xt[0, j]
+        b = xt[1, i] - xt[1, j]
         return a * a + b * b
     d2 = 0.0
     for k in range(dim):
-        a = x[i, k] - x[j, k]
+        a = xt[k, i] - xt[k, j]
         d2 += a * a
     return d2
 
@@ -350,7 +352,7 @@ def _lower_bound(v, a, b, key):
 
 
 @nb.njit(cache=True, inline="always")
-def _window(i, x, x0s, rmax, rows, rbox, r, dim):
+def _window(i, xt, rmax, rows, rbox, r, dim):
     """Index range of row r that can hold a partner of i (possibly empty).
 
     A conservative bound: rmax >= every rc_ij of i, the row's box on axes 1, 2
@@ -359,43 +361,43 @@ def _window(i, x, x0s, rmax, rows, rbox, r, dim):
     """
     dyz2 = 0.0
     if dim >= 2:
-        yi = x[i, 1]
+        yi = xt[1, i]
         dy = max(0.0, max(rbox[r, 0] - yi, yi - rbox[r, 1]))
         dyz2 = dy * dy
         if dim == 3:
-            zi = x[i, 2]
+            zi = xt[2, i]
             dz = max(0.0, max(rbox[r, 2] - zi, zi - rbox[r, 3]))
             dyz2 = dyz2 + dz * dz
     r2 = rmax * rmax
     if dyz2 >= r2:
         return 0, 0
-    xi = x0s[i]
+    xi = xt[0, i]
     w = np.sqrt((r2 - dyz2) + 8.0 * _EPS * r2) * (1.0 + 1e-12) + 4.0 * _EPS * abs(xi)
+    x0s = xt[0]
     lo = _lower_bound(x0s, rows[r, 0], rows[r, 1], xi - w)
     hi = _lower_bound(x0s, lo, rows[r, 1], np.nextafter(xi + w, np.inf))
     return lo, hi
 
 
 @nb.njit(cache=True, inline="always")
-def _scan_rows(i, x, x0s, hs, hsmax, skin, rows, rbox, nr, flags, out, off):
+def _scan_rows(i, dim, xt, hs, hsmax, skin, rows, rbox, nr, flags, out, off):
     """Write the listed neighbours of i from out[off]; returns their number.
 
     Per row: the distance tests go to ``flags`` in a loop LLVM vectorises,
     then a branch-free compaction writes every candidate and advances the
     cursor only on a hit (so ``out`` needs one spare slot past the last hit).
     """
-    dim = x.shape[1]
     hi_ = hs[i]
     rmax = (hi_ + hsmax) + skin
     cnt = 0
     for r in range(nr):
-        j0, j1 = _window(i, x, x0s, rmax, rows, rbox, r, dim)
+        j0, j1 = _window(i, xt, rmax, rows, rbox, r, dim)
         nj = j1 - j0
         for t in range(nj):
             j = j0 + t
             # (hs_i + hs_j) + skin is bitwise symmetric in i, j: so is the list
             rc = (hi_ + hs[j]) + skin
-            flags[t] = (_d2(x, i, j, dim) < rc * rc) & (j != i)
+            flags[t] = (_d2t(xt, i, j, dim) < rc * rc) & (j != i)
         for t in range(nj):
             out[off + cnt] = j0 + t
             cnt += flags[t]
@@ -403,70 +405,65 @@ def _scan_rows(i, x, x0s, hs, hsmax, skin, rows, rbox, nr, flags, out, off):
 
 
 @nb.njit(cache=True, inline="always")
-def _count_rows(i, x, x0s, hs, hsmax, skin, rows, rbox, nr):
-    dim = x.shape[1]
-    hi_ = hs[i]
-    rmax = (hi_ + hsmax) + skin
-    cnt = 0
-    for r in range(nr):
-        j0, j1 = _window(i, x, x0s, rmax, rows, rbox, r, dim)
-        for j in range(j0, j1):
-            rc = (hi_ + hs[j]) + skin
-            cnt += (_d2(x, i, j, dim) < rc * rc) & (j != i)
-    return cnt
-
-
-@nb.njit(cache=True, parallel=True)
-def _count_pass(x, x0s, hs, hsmax, skin, pcell, cells, keys, vals, cell_start, cbox, offs, m, chunks, counts):
+def _fill_body(dim, a, b, xt, hs, hsmax, skin, pcell, cells, keys, vals, cell_start, cbox, offs, m,
+               maxrow, counts, cap):
     mask = keys.shape[0] - 1
-    for ch in nb.prange(chunks.shape[0] - 1):
-        rows = np.empty((offs.shape[0], 2), np.int64)
-        rbox = np.empty((offs.shape[0], 4))
-        cur = -1
-        nr = 0
-        for i in range(chunks[ch], chunks[ch + 1]):
-            c = pcell[i]
-            if c != cur:
-                nr = _rows_for_cell(c, cells, keys, vals, mask, cell_start, cbox, offs, m, rows, rbox)
-                cur = c
-            counts[i] = _count_rows(i, x, x0s, hs, hsmax, skin, rows, rbox, nr)
-    return 0
+    rows = np.empty((offs.shape[0], 2), np.int64)
+    rbox = np.empty((offs.shape[0], 4))
+    flags = np.empty(maxrow, np.int32)
+    buf = np.empty(max(cap, 16), np.int32)
+    used = 0
+    cur = -1
+    nr = 0
+    bound = 0
+    for i in range(a, b):
+        c = pcell[i]
+        if c != cur:
+            nr = _rows_for_cell(c, cells, keys, vals, mask, cell_start, cbox, offs, m, rows, rbox)
+            cur = c
+            bound = 1  # the branch-free compaction writes one spare slot
+            for r in range(nr):
+                bound += rows[r, 1] - rows[r, 0]
+        if used + bound > buf.shape[0]:
+            grown = np.empty(max(2 * buf.shape[0], used + bound), np.int32)
+            grown[:used] = buf[:used]
+            buf = grown
+        k = _scan_rows(i, dim, xt, hs, hsmax, skin, rows, rbox, nr, flags, buf, used)
+        counts[i] = k
+        used += k
+    return buf, used
 
 
-@nb.njit(cache=True, parallel=True)
-def _fill_pass(x, x0s, hs, hsmax, skin, pcell, cells, keys, vals, cell_start, cbox, offs, m, chunks,
-               counts, start, nbr):
-    mask = keys.shape[0] - 1
-    maxc = 0
-    for i in range(counts.shape[0]):
-        maxc = max(maxc, counts[i])
-    maxcell = 0
-    for c in range(cell_start.shape[0] - 1):
-        maxcell = max(maxcell, cell_start[c + 1] - cell_start[c])
-    maxrow = (2 * m + 1) * maxcell  # a row spans at most 2m+1 cells
-    for ch in nb.prange(chunks.shape[0] - 1):
-        rows = np.empty((offs.shape[0], 2), np.int64)
-        rbox = np.empty((offs.shape[0], 4))
-        tmp = np.empty(maxc + 1, np.int32)
-        flags = np.empty(maxrow, np.int32)
-        cur = -1
-        nr = 0
-        end = chunks[ch + 1]
-        for i in range(chunks[ch], end):
-            c = pcell[i]
-            if c != cur:
-                nr = _rows_for_cell(c, cells, keys, vals, mask, cell_start, cbox, offs, m, rows, rbox)
-                cur = c
-            if start[i + 1] < start[end]:
-                # the spare slot belongs to a later particle of this chunk, which
-                # rewrites it after us
-                _scan_rows(i, x, x0s, hs, hsmax, skin, rows, rbox, nr, flags, nbr, start[i])
-            else:
-                # the spare slot is another thread's (or past the end): go via tmp
-                k = _scan_rows(i, x, x0s, hs, hsmax, skin, rows, rbox, nr, flags, tmp, 0)
-                for q in range(k):
-                    nbr[start[i] + q] = tmp[q]
-    return 0
+@nb.njit(cache=True, nogil=True)
+def _fill_chunk(a, b, xt, hs, hsmax, skin, pcell, cells, keys, vals, cell_start, cbox, offs, m,
+                maxrow, counts, cap):
+    """Neighbours of sorted particles a..b-1 into a buffer of this chunk's own.
+
+    One pass (no separate count pass): the buffer grows when the next particle's
+    candidates (its rows' lengths, an upper bound) might not fit.  Runs without
+    the GIL, one chunk per worker thread.  The body is instantiated for a
+    literal dim: with dim a run-time value the inner loops run ~2x slower.
+    """
+    if xt.shape[0] == 3:
+        return _fill_body(3, a, b, xt, hs, hsmax, skin, pcell, cells, keys, vals, cell_start, cbox,
+                          offs, m, maxrow, counts, cap)
+    if xt.shape[0] == 2:
+        return _fill_body(2, a, b, xt, hs, hsmax, skin, pcell, cells, keys, vals, cell_start, cbox,
+                          offs, m, maxrow, counts, cap)
+    return _fill_body(xt.shape[0], a, b, xt, hs, hsmax, skin, pcell, cells, keys, vals, cell_start,
+                      cbox, offs, m, maxrow, counts, cap)
+
+
+_POOL = None
+
+
+def _pool(nthreads):
+    global _POOL
+    if _POOL is None or _POOL._max_workers != nthreads:
+        if _POOL is not None:
+            _POOL.shutdown(wait=True)
+        _POOL = ThreadPoolExecutor(max_workers=nthreads, thread_name_prefix="sphdyna-grid")
+    return _POOL
 
 
 def _row_offsets(dim, m):
@@ -532,18 +529,24 @@ def build(x, h, support, skin=None, cells_per_cutoff=1):
     hsrt = np.ascontiguousarray(h[order])
     hs = 0.5 * support * hsrt
     hsmax = float(hs.max())
-    x0s = np.ascontiguousarray(xs[:, 0])
+    xt = np.ascontiguousarray(xs.T)
     cbox = _cell_boxes(xs, g.cell_start)
     offs = _row_offsets(dim, m)
-    chunks = _chunks(n, 8 * nb.get_num_threads())
+    nthreads = nb.get_num_threads()
+    chunks = _chunks(n, 4 * nthreads)
     counts = np.empty(n, np.int64)
+    maxrow = (2 * m + 1) * int(np.diff(g.cell_start).max())  # a row spans at most 2m+1 cells
+    cap = int(48 * n / (chunks.shape[0] - 1)) + 64
+
+    def work(ch):
+        return _fill_chunk(chunks[ch], chunks[ch + 1], xt, hs, hsmax, skin, g.pcell, g.cells, g.keys,
+                           g.vals, g.cell_start, cbox, offs, m, maxrow, counts, cap)
+
+    nch = chunks.shape[0] - 1
+    parts = list(_pool(nthreads).map(work, range(nch))) if nthreads > 1 and nch > 1 else [work(c) for c in range(nch)]
     start = np.zeros(n + 1, np.int64)
-    _count_pass(xs, x0s, hs, hsmax, skin, g.pcell, g.cells, g.keys, g.vals, g.cell_start, cbox, offs, m,
-                chunks, counts)
     np.cumsum(counts, out=start[1:])
-    nbr = np.empty(start[-1], np.int32)
-    _fill_pass(xs, x0s, hs, hsmax, skin, g.pcell, g.cells, g.keys, g.vals, g.cell_start, cbox, offs, m,
-               chunks, counts, start, nbr)
+    nbr = np.concatenate([buf[:used] for buf, used in parts]) if parts else np.zeros(0, np.int32)
     nl = NeighbourList(start, nbr, xs, hsrt, support, skin, float(g.cell_size), int(g.cells.shape[0]))
     return order, nl
 

@@ -115,13 +115,15 @@ def _df_cubic(q):
 
 @nb.njit(cache=True, inline="always")
 def _dfq_cubic(q):
-    # f'(q)/q stays finite at q = 0, which spares the pair loop a 0/0 there
-    if q < 1.0:
-        return -3.0 + 2.25 * q
-    if q < 2.0:
-        t = 2.0 - q
-        return -0.75 * t * t / q
-    return 0.0
+    """f'(q)/q, finite at q = 0 (no 0/0 for coincident particles).
+
+    Both pieces are computed and one is selected, so the pair loops that call
+    this stay branch-free and vectorise; 0 beyond q = 2.
+    """
+    inner = -3.0 + 2.25 * q
+    t = max(2.0 - q, 0.0)
+    outer = -0.75 * t * t / max(q, 1.0)
+    return inner if q < 1.0 else outer
 
 
 @nb.njit(cache=True, inline="always")
@@ -244,8 +246,20 @@ def dwdr_over_r_cubic(r, h, dim):
     grad_i W_ij = (x_i - x_j) * dwdr_over_r(r_ij, h_ij): the pair loop gets the
     gradient without a division by r.
     """
-    hd2 = _hpow(h, dim) * h * h
-    return cubic_sigma(dim) / hd2 * _dfq_cubic(r / h)
+    return dwdr_over_r_cubic_ih(r, 1.0 / h, dim)
+
+
+@nb.njit(cache=True, inline="always")
+def dwdr_over_r_cubic_ih(r, inv_h, dim):
+    """As ``dwdr_over_r_cubic`` but from 1/h, which a pair loop gets with one division."""
+    ih2 = inv_h * inv_h
+    if dim == 3:
+        s = _C3 * ih2 * ih2 * inv_h
+    elif dim == 2:
+        s = _C2 * ih2 * ih2
+    else:
+        s = _C1 * ih2 * inv_h
+    return s * _dfq_cubic(r * inv_h)
 
 
 @nb.njit(cache=True)

@@ -226,7 +226,7 @@ def build(scene, user_h=None) -> tuple[RunConfig, State]:
         # LINEAR_POLYNOMIAL and GRUNEISEN give E0 per unit reference volume; the engine
         # carries internal energy per unit mass
         e0_p[k] = e0 if kind == eosmod.IDEAL_GAS else e0 / mat.ro
-        pc_p[k] = mat.pc if mat.pc < 0 else (0.0 if mat.pc == 0 else -np.inf)
+        pc_p[k] = mat.pc if mat.pc < 0 else -np.inf  # blank/0: no cutoff (docs/theory.md)
         mu_p[k] = mat.mu or 0.0
         ck = eosmod.reference_sound_speed(kind, prm, rhoi_p[k], e0_p[k])
         c_ref = max(c_ref, ck)

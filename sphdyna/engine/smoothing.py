@@ -65,6 +65,28 @@ def h_bounds(h0_part, hmin, hmax, part_index):
 # --------------------------------------------------------------------------- pair pass
 
 
+@nb.njit(cache=True, inline="always")
+def _pair_geom(x, v, i, j, dim):
+    # r^2 and (v_i - v_j) . (x_i - x_j), written out for 2D/3D so LLVM vectorises
+    if dim == 3:
+        a = x[i, 0] - x[j, 0]
+        b = x[i, 1] - x[j, 1]
+        c = x[i, 2] - x[j, 2]
+        return (a * a + b * b + c * c,
+                (v[i, 0] - v[j, 0]) * a + (v[i, 1] - v[j, 1]) * b + (v[i, 2] - v[j, 2]) * c)
+    if dim == 2:
+        a = x[i, 0] - x[j, 0]
+        b = x[i, 1] - x[j, 1]
+        return a * a + b * b, (v[i, 0] - v[j, 0]) * a + (v[i, 1] - v[j, 1]) * b
+    r2 = 0.0
+    dvx = 0.0
+    for k in range(dim):
+        a = x[i, k] - x[j, k]
+        r2 += a * a
+        dvx += (v[i, k] - v[j, k]) * a
+    return r2, dvx
+
+
 @nb.njit(cache=True, parallel=True, fastmath=True)
 def density_rate_divv(start, nbr, x, v, mass, rho, h, dim, kern, drho_out, divv_out):
     """Continuity rate and SPH velocity divergence over a CSR neighbour list.
@@ -72,47 +94,34 @@ def density_rate_divv(start, nbr, x, v, mass, rho, h, dim, kern, drho_out, divv_
     drho_i/dt = sum_j m_j (v_i - v_j) . grad_i W_ij(h_ij),  h_ij = (h_i + h_j)/2
     div v_i   = (1/rho_i) sum_j m_j (v_j - v_i) . grad_i W_ij = -drho_i/dt / rho_i
 
-    Pairs beyond support*h_ij (the list's skin) are skipped here.
+    Listed pairs beyond support*h_ij (the list's skin) contribute exactly 0.
     """
     n = x.shape[0]
-    s = K.support(kern)
     if kern == K.CUBIC:
-        # the default kernel gets its own loop: no per-pair kernel dispatch
+        # the default kernel: branch-free body (the kernel is 0 past q = 2 by
+        # itself), one division for 1/h_ij; LLVM vectorises it over j
         for i in nb.prange(n):
             acc = 0.0
             hi = h[i]
             for p in range(start[i], start[i + 1]):
                 j = nbr[p]
-                hij = 0.5 * (hi + h[j])
-                r2 = 0.0
-                dvx = 0.0
-                for k in range(dim):
-                    dxk = x[i, k] - x[j, k]
-                    r2 += dxk * dxk
-                    dvx += (v[i, k] - v[j, k]) * dxk
-                rs = s * hij
-                if r2 >= rs * rs:
-                    continue
-                acc += mass[j] * dvx * K.dwdr_over_r_cubic(np.sqrt(r2), hij, dim)
+                r2, dvx = _pair_geom(x, v, i, j, dim)
+                ih = 2.0 / (hi + h[j])
+                acc += mass[j] * dvx * K.dwdr_over_r_cubic_ih(np.sqrt(r2), ih, dim)
             drho_out[i] = acc
             divv_out[i] = -acc / rho[i]
     else:
+        s = K.support(kern)
         for i in nb.prange(n):
             acc = 0.0
             hi = h[i]
             for p in range(start[i], start[i + 1]):
                 j = nbr[p]
+                r2, dvx = _pair_geom(x, v, i, j, dim)
                 hij = 0.5 * (hi + h[j])
-                r2 = 0.0
-                dvx = 0.0
-                for k in range(dim):
-                    dxk = x[i, k] - x[j, k]
-                    r2 += dxk * dxk
-                    dvx += (v[i, k] - v[j, k]) * dxk
                 rs = s * hij
-                if r2 >= rs * rs:
-                    continue
-                acc += mass[j] * dvx * K.dwdr_over_r(np.sqrt(r2), hij, dim, kern)
+                if r2 < rs * rs:
+                    acc += mass[j] * dvx * K.dwdr_over_r(np.sqrt(r2), hij, dim, kern)
             drho_out[i] = acc
             divv_out[i] = -acc / rho[i]
 
