@@ -41,7 +41,6 @@ particles holding equal particle counts, so even "all particles in one cell"
 is split between threads.
 """
 
-from concurrent.futures import ThreadPoolExecutor
 from typing import NamedTuple
 
 import numba as nb
@@ -117,12 +116,27 @@ def _cell_coords(x, lo, inv_c, pad):
     return cc
 
 
+@nb.njit(cache=True, inline="always")
+def _insert(keys, vals, mask, a, b, c, v):
+    s = _hash3(a, b, c, mask)
+    while vals[s] >= 0:
+        s = (s + 1) & mask
+    keys[s, 0] = a
+    keys[s, 1] = b
+    keys[s, 2] = c
+    vals[s] = v
+
+
 @nb.njit(cache=True)
 def _group(cc):
-    """Hash every particle's cell; returns per-particle cell id (first-seen order)."""
+    """Hash every particle's cell; returns per-particle cell id (first-seen order).
+
+    The table starts small and doubles at half load, so its size follows the
+    number of occupied cells (dense scenes: ~N/20), not N.
+    """
     n = cc.shape[0]
-    size = 16
-    while size < 2 * n:
+    size = 64
+    while size < n // 4:
         size *= 2
     mask = size - 1
     keys = np.empty((size, 3), np.int64)
@@ -149,6 +163,17 @@ def _group(cc):
                 vals[s] = ncell
                 v = ncell
                 ncell += 1
+                if 2 * ncell > size:
+                    nsize = 2 * size
+                    nkeys = np.empty((nsize, 3), np.int64)
+                    nvals = np.full(nsize, -1, np.int64)
+                    for t in range(size):
+                        if vals[t] >= 0:
+                            _insert(nkeys, nvals, nsize - 1, keys[t, 0], keys[t, 1], keys[t, 2], vals[t])
+                    keys = nkeys
+                    vals = nvals
+                    size = nsize
+                    mask = size - 1
                 break
             if keys[s, 0] == a and keys[s, 1] == b and keys[s, 2] == c:
                 break
@@ -405,65 +430,103 @@ def _scan_rows(i, dim, xt, hs, hsmax, skin, rows, rbox, nr, flags, out, off):
 
 
 @nb.njit(cache=True, inline="always")
-def _fill_body(dim, a, b, xt, hs, hsmax, skin, pcell, cells, keys, vals, cell_start, cbox, offs, m,
-               maxrow, counts, cap):
+def _count_rows(i, dim, xt, hs, hsmax, skin, rows, rbox, nr):
+    hi_ = hs[i]
+    rmax = (hi_ + hsmax) + skin
+    cnt = 0
+    for r in range(nr):
+        j0, j1 = _window(i, xt, rmax, rows, rbox, r, dim)
+        for j in range(j0, j1):
+            rc = (hi_ + hs[j]) + skin
+            cnt += (_d2t(xt, i, j, dim) < rc * rc) & (j != i)
+    return cnt
+
+
+@nb.njit(cache=True, inline="always")
+def _count_chunk(dim, a, b, xt, hs, hsmax, skin, pcell, cells, keys, vals, cell_start, cbox, offs, m,
+                 counts):
     mask = keys.shape[0] - 1
     rows = np.empty((offs.shape[0], 2), np.int64)
     rbox = np.empty((offs.shape[0], 4))
-    flags = np.empty(maxrow, np.int32)
-    buf = np.empty(max(cap, 16), np.int32)
-    used = 0
     cur = -1
     nr = 0
-    bound = 0
     for i in range(a, b):
         c = pcell[i]
         if c != cur:
             nr = _rows_for_cell(c, cells, keys, vals, mask, cell_start, cbox, offs, m, rows, rbox)
             cur = c
-            bound = 1  # the branch-free compaction writes one spare slot
-            for r in range(nr):
-                bound += rows[r, 1] - rows[r, 0]
-        if used + bound > buf.shape[0]:
-            grown = np.empty(max(2 * buf.shape[0], used + bound), np.int32)
-            grown[:used] = buf[:used]
-            buf = grown
-        k = _scan_rows(i, dim, xt, hs, hsmax, skin, rows, rbox, nr, flags, buf, used)
-        counts[i] = k
-        used += k
-    return buf, used
+        counts[i] = _count_rows(i, dim, xt, hs, hsmax, skin, rows, rbox, nr)
 
 
-@nb.njit(cache=True, nogil=True)
-def _fill_chunk(a, b, xt, hs, hsmax, skin, pcell, cells, keys, vals, cell_start, cbox, offs, m,
-                maxrow, counts, cap):
-    """Neighbours of sorted particles a..b-1 into a buffer of this chunk's own.
+@nb.njit(cache=True, inline="always")
+def _fill_chunk(dim, a, b, xt, hs, hsmax, skin, pcell, cells, keys, vals, cell_start, cbox, offs, m,
+                maxrow, maxc, start, nbr):
+    mask = keys.shape[0] - 1
+    rows = np.empty((offs.shape[0], 2), np.int64)
+    rbox = np.empty((offs.shape[0], 4))
+    tmp = np.empty(maxc + 1, np.int32)
+    flags = np.empty(maxrow, np.int32)
+    cur = -1
+    nr = 0
+    for i in range(a, b):
+        c = pcell[i]
+        if c != cur:
+            nr = _rows_for_cell(c, cells, keys, vals, mask, cell_start, cbox, offs, m, rows, rbox)
+            cur = c
+        if start[i + 1] < start[b]:
+            # the spare slot belongs to a later particle of this chunk, which
+            # rewrites it after us
+            _scan_rows(i, dim, xt, hs, hsmax, skin, rows, rbox, nr, flags, nbr, start[i])
+        else:
+            # the spare slot is another thread's (or past the end): go via tmp
+            k = _scan_rows(i, dim, xt, hs, hsmax, skin, rows, rbox, nr, flags, tmp, 0)
+            for q in range(k):
+                nbr[start[i] + q] = tmp[q]
 
-    One pass (no separate count pass): the buffer grows when the next particle's
-    candidates (its rows' lengths, an upper bound) might not fit.  Runs without
-    the GIL, one chunk per worker thread.  The body is instantiated for a
-    literal dim: with dim a run-time value the inner loops run ~2x slower.
-    """
-    if xt.shape[0] == 3:
-        return _fill_body(3, a, b, xt, hs, hsmax, skin, pcell, cells, keys, vals, cell_start, cbox,
-                          offs, m, maxrow, counts, cap)
-    if xt.shape[0] == 2:
-        return _fill_body(2, a, b, xt, hs, hsmax, skin, pcell, cells, keys, vals, cell_start, cbox,
-                          offs, m, maxrow, counts, cap)
-    return _fill_body(xt.shape[0], a, b, xt, hs, hsmax, skin, pcell, cells, keys, vals, cell_start,
-                      cbox, offs, m, maxrow, counts, cap)
+
+# The passes call their chunk body with a literal dim: with dim a run-time value
+# the candidate loops keep their dim branches and run ~2x slower.
 
 
-_POOL = None
+@nb.njit(cache=True, parallel=True)
+def _count_pass(xt, hs, hsmax, skin, pcell, cells, keys, vals, cell_start, cbox, offs, m, chunks, counts):
+    dim = xt.shape[0]
+    for ch in nb.prange(chunks.shape[0] - 1):
+        a = chunks[ch]
+        b = chunks[ch + 1]
+        if dim == 3:
+            _count_chunk(3, a, b, xt, hs, hsmax, skin, pcell, cells, keys, vals, cell_start, cbox, offs, m,
+                         counts)
+        elif dim == 2:
+            _count_chunk(2, a, b, xt, hs, hsmax, skin, pcell, cells, keys, vals, cell_start, cbox, offs, m,
+                         counts)
+        else:
+            _count_chunk(dim, a, b, xt, hs, hsmax, skin, pcell, cells, keys, vals, cell_start, cbox, offs,
+                         m, counts)
+    return 0
 
 
-def _pool(nthreads):
-    global _POOL
-    if _POOL is None or _POOL._max_workers != nthreads:
-        if _POOL is not None:
-            _POOL.shutdown(wait=True)
-        _POOL = ThreadPoolExecutor(max_workers=nthreads, thread_name_prefix="sphdyna-grid")
-    return _POOL
+@nb.njit(cache=True, parallel=True)
+def _fill_pass(xt, hs, hsmax, skin, pcell, cells, keys, vals, cell_start, cbox, offs, m, chunks,
+               maxrow, counts, start, nbr):
+    """Write the CSR rows; every particle's row is exactly counts[i] long."""
+    dim = xt.shape[0]
+    maxc = 0
+    for i in range(counts.shape[0]):
+        maxc = max(maxc, counts[i])
+    for ch in nb.prange(chunks.shape[0] - 1):
+        a = chunks[ch]
+        b = chunks[ch + 1]
+        if dim == 3:
+            _fill_chunk(3, a, b, xt, hs, hsmax, skin, pcell, cells, keys, vals, cell_start, cbox, offs, m,
+                        maxrow, maxc, start, nbr)
+        elif dim == 2:
+            _fill_chunk(2, a, b, xt, hs, hsmax, skin, pcell, cells, keys, vals, cell_start, cbox, offs, m,
+                        maxrow, maxc, start, nbr)
+        else:
+            _fill_chunk(dim, a, b, xt, hs, hsmax, skin, pcell, cells, keys, vals, cell_start, cbox, offs,
+                        m, maxrow, maxc, start, nbr)
+    return 0
 
 
 def _row_offsets(dim, m):
@@ -532,21 +595,18 @@ def build(x, h, support, skin=None, cells_per_cutoff=1):
     xt = np.ascontiguousarray(xs.T)
     cbox = _cell_boxes(xs, g.cell_start)
     offs = _row_offsets(dim, m)
-    nthreads = nb.get_num_threads()
-    chunks = _chunks(n, 4 * nthreads)
+    chunks = _chunks(n, 8 * nb.get_num_threads())
     counts = np.empty(n, np.int64)
     maxrow = (2 * m + 1) * int(np.diff(g.cell_start).max())  # a row spans at most 2m+1 cells
-    cap = int(48 * n / (chunks.shape[0] - 1)) + 64
-
-    def work(ch):
-        return _fill_chunk(chunks[ch], chunks[ch + 1], xt, hs, hsmax, skin, g.pcell, g.cells, g.keys,
-                           g.vals, g.cell_start, cbox, offs, m, maxrow, counts, cap)
-
-    nch = chunks.shape[0] - 1
-    parts = list(_pool(nthreads).map(work, range(nch))) if nthreads > 1 and nch > 1 else [work(c) for c in range(nch)]
+    _count_pass(xt, hs, hsmax, skin, g.pcell, g.cells, g.keys, g.vals, g.cell_start, cbox, offs, m,
+                chunks, counts)
     start = np.zeros(n + 1, np.int64)
     np.cumsum(counts, out=start[1:])
-    nbr = np.concatenate([buf[:used] for buf, used in parts]) if parts else np.zeros(0, np.int32)
+    # two passes and direct writes: the list's memory is touched once (a fresh
+    # page costs more than recomputing the distances on the machines we run on)
+    nbr = np.empty(start[-1], np.int32)
+    _fill_pass(xt, hs, hsmax, skin, g.pcell, g.cells, g.keys, g.vals, g.cell_start, cbox, offs, m,
+               chunks, maxrow, counts, start, nbr)
     nl = NeighbourList(start, nbr, xs, hsrt, support, skin, float(g.cell_size), int(g.cells.shape[0]))
     return order, nl
 
