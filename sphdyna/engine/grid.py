@@ -10,7 +10,9 @@ O(N) whatever the bounding box (an escaped particle 1e6 away costs one cell, not
 a dense grid over the box).  Occupied cells are ordered lexicographically
 (last axis major, axis 0 minor) and particles are counting-sorted by that order,
 so particles of a cell - and of a whole row of cells along axis 0 - are
-contiguous in memory.  ``build`` returns the permutation ``order``; the caller
+contiguous in memory; inside a cell they are sorted by x, so a row is x-sorted
+and each particle's candidates in it are narrowed by binary search to an
+x-window (see ``_window``).  ``build`` returns the permutation ``order``; the caller
 applies it to every per-particle array (``permute(order, *arrays)``), after
 which the list's indices refer to the permuted arrays.
 
@@ -38,7 +40,8 @@ themselves (the list holds up to ``skin`` more).
 
 Parallelism: the count and fill passes run ``prange`` over chunks of sorted
 particles holding equal particle counts, so even "all particles in one cell"
-is split between threads.
+is split between threads.  Speed figures and the design choices behind them:
+docs/perf/grid.md.
 """
 
 from typing import NamedTuple
