@@ -10,7 +10,7 @@ Formulas: docs/theory.md.
 import numpy as np
 from numba import njit, prange
 
-from .kernels import dwdr
+from .kernels import dwdr, dwdr_over_r, dwdr_over_r_cubic_ih
 
 
 @njit(cache=True, parallel=True, fastmath=True)
@@ -56,7 +56,11 @@ def pair_pass(n, start, nbr, x, v, mass, rho, p, c, h, visc, pid, active, supp, 
                     continue
                 cnt += 1
                 r = np.sqrt(r2)
-                fr = dwdr(r, hij, dim, kern) / r  # grad_i W = fr * (x_i - x_j)
+                # grad_i W = fr * (x_i - x_j); the default cubic spline takes the inlined path
+                if kern == 0:
+                    fr = dwdr_over_r_cubic_ih(r, 1.0 / hij, dim)
+                else:
+                    fr = dwdr_over_r(r, hij, dim, kern)
                 gx = fr * rx
                 gy = fr * ry
                 gz = fr * rz
