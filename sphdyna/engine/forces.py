@@ -70,7 +70,9 @@ def pair_pass(n, start, nbr, x, v, mass, rho, p, c, h, visc, pid, active, supp, 
                 vdotg = vx * gx + vy * gy + vz * gz
                 mj = mass[j]
                 rhoj = rho[j]
-                dr += mj * vdotg
+                # rho_i sum_j V_j v_ij . grad W: weighting by volume rather than mass keeps
+                # the rate right across a density jump (an 8:1 shock tube)
+                dr += mj / rhoj * vdotg
                 if diffuse[i] and j < n:
                     # delta-SPH density diffusion (Molteni & Colagrossi 2009) on the density
                     # minus its hydrostatic part, so a fluid at rest under gravity stays put;
@@ -104,9 +106,9 @@ def pair_pass(n, start, nbr, x, v, mass, rho, p, c, h, visc, pid, active, supp, 
         acc[i, 1] = ay
         if dim == 3:
             acc[i, 2] = az
-        drho[i] = dr - 2.0 * delta * ddiff
+        drho[i] = rho[i] * dr - 2.0 * delta * ddiff
         # the continuity form, so h and rho stay consistent: h ~ (m/rho)^(1/d)
-        divv[i] = -dr / rho[i]
+        divv[i] = -dr
         de[i] = dei
         nnb[i] = cnt
 

@@ -1,0 +1,450 @@
+"""The validation cases: how each deck is made and run, and how its error is measured.
+
+Every run goes through the command line (``python -m sphdyna run DECK --out DIR``), as a user
+would run it, and is read back from the VTU/PVD files it writes. docs/validation.md gives the
+references and the numbers; ``sphdyna.validation.run`` writes that page.
+"""
+from __future__ import annotations
+
+import csv
+import math
+import os
+import re
+import subprocess
+import sys
+import time
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import DATA_DIR, riemann
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+DECKS = os.path.join(ROOT, "decks")
+
+# ------------------------------------------------------------------ smoothing-length options
+
+#: name -> (CSLH, HMIN, HMAX, DERIV); CSLH None keeps the deck's own CSLH (1.2 for Sod,
+#: 1.3 for the dam break and the tank). "DERIV=0" is each deck as shipped.
+H_OPTIONS = {
+    "const h": (None, 1.0, 1.0, 0),
+    "DERIV=0": (None, 0.2, 2.0, 0),
+    "DERIV=1": (None, 0.2, 2.0, 1),
+    "CSLH=1.05": (1.05, 0.2, 2.0, 0),
+    "CSLH=1.2": (1.2, 0.2, 2.0, 0),
+    "CSLH=1.3": (1.3, 0.2, 2.0, 0),
+    "CSLH=1.5": (1.5, 0.2, 2.0, 0),
+}
+DEFAULT_CSLH = {"sod": 1.2, "dam": 1.3, "tank": 1.3}
+
+
+def h_option(name, case):
+    """(CSLH, HMIN, HMAX, DERIV) of an H_OPTIONS entry for a case ('sod', 'dam', 'tank')."""
+    cslh, hmin, hmax, deriv = H_OPTIONS[name or "DERIV=0"]
+    return (DEFAULT_CSLH[case] if cslh is None else cslh), hmin, hmax, deriv
+
+
+def distinct_options(case):
+    """H_OPTIONS names with distinct settings for a case (the first name of duplicates)."""
+    seen, out = set(), []
+    for name in H_OPTIONS:
+        key = h_option(name, case)
+        if key not in seen:
+            seen.add(key)
+            out.append(name)
+    return out
+
+
+# ------------------------------------------------------------------ running and reading
+
+
+@dataclass
+class RunResult:
+    ok: bool
+    wall: float
+    out_dir: str
+    stem: str
+    message: str = ""
+    states: list = field(default_factory=list)   # [(t, path)]
+    engine_wall: float = math.nan
+    cycles: int = 0
+
+
+def run_deck(deck, out_dir, params=None, end_time=None, timeout=900):
+    """Run one deck with the CLI; never raises for a failed run (ok=False, message)."""
+    os.makedirs(out_dir, exist_ok=True)
+    cmd = [sys.executable, "-m", "sphdyna", "run", deck, "--out", out_dir]
+    for k, v in (params or {}).items():
+        cmd += ["-p", f"{k}={v}"]
+    if end_time is not None:
+        cmd += ["--end-time", repr(float(end_time))]
+    env = dict(os.environ)
+    env.setdefault("NUMBA_CACHE_DIR", os.path.join(ROOT, ".numba_cache"))
+    # one thread per run: the cases are small, and on a shared, loaded machine every
+    # parallel kernel launch of a multi-threaded run costs ~10 ms (measured: 190 ms per
+    # cycle with 2 threads at load 7 against 9 ms with one), which would dominate
+    env["NUMBA_NUM_THREADS"] = os.environ.get("SPHDYNA_VALIDATION_THREADS", "1")
+    t0 = time.perf_counter()
+    proc = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=timeout)
+    wall = time.perf_counter() - t0
+    stem = os.path.splitext(os.path.basename(deck))[0]
+    log = proc.stderr.strip().splitlines()
+    errors = [ln for ln in log if ln.startswith(("sphdyna: error", "warning:"))]
+    res = RunResult(proc.returncode == 0, wall, out_dir, stem,
+                    errors[-1] if proc.returncode else "; ".join(errors))
+    # the engine's own time ("done: ..., 12.3 s (...)"), without interpreter start-up
+    for ln in log:
+        m = re.match(r"done: .*?, ([0-9.]+) s \(", ln)
+        if m:
+            res.engine_wall = float(m.group(1))
+        m = re.match(r"done: t=\S+, (\d+) cycles", ln)
+        if m:
+            res.cycles = int(m.group(1))
+    pvd = os.path.join(out_dir, stem + ".pvd")
+    if os.path.exists(pvd):
+        res.states = read_pvd(pvd)
+    return res
+
+
+def read_pvd(path):
+    root = ET.parse(path).getroot()
+    base = os.path.dirname(path)
+    return [(float(d.get("timestep")), os.path.join(base, d.get("file")))
+            for d in root.iter("DataSet")]
+
+
+def read_state(path):
+    """(points[N, 3], point_data dict) of one VTU state."""
+    import meshio
+    m = meshio.read(path)
+    return m.points, m.point_data
+
+
+def load_csv(name):
+    """(T, Z) columns of a reference CSV in data/, and its '#' source lines."""
+    src, rows = [], []
+    with open(os.path.join(DATA_DIR, name)) as fh:
+        for line in fh:
+            if line.startswith("#"):
+                src.append(line[1:].strip())
+    with open(os.path.join(DATA_DIR, name)) as fh:
+        rd = csv.reader(line for line in fh if not line.startswith("#"))
+        next(rd)
+        for r in rd:
+            if r:
+                rows.append([float(v) for v in r])
+    a = np.array(rows)
+    return a[:, 0], a[:, 1], src
+
+
+def f10(*vals):
+    out = []
+    for v in vals:
+        if v is None or v == "":
+            out.append(" " * 10)
+        elif isinstance(v, (int, np.integer)):
+            out.append(f"{int(v):>10d}")
+        else:
+            s = f"{float(v):>10.5g}"
+            if len(s) > 10:
+                s = f"{float(v):>10.3e}"
+            out.append(s)
+    return "".join(out)
+
+
+# ------------------------------------------------------------------ Sod shock tube
+
+SOD_DECK = os.path.join(DECKS, "sod_2d.k")
+SOD_T = 0.2
+SOD_WINDOW = (0.1, 0.9)   # compared away from the closed ends (the waves stay in 0.26..0.85)
+#: the smoothed start used for the figures (sod_smoothed_deck): 4 + 2 columns, width dx/2
+SOD_SMOOTH = {"width": 0.5, "cols": 4}
+
+
+@dataclass
+class SodResult:
+    run: RunResult
+    l1_rho: float = math.nan
+    l1_u: float = math.nan
+    l1_p: float = math.nan
+    t: float = math.nan
+    x: np.ndarray = None
+    rho: np.ndarray = None
+    u: np.ndarray = None
+    p: np.ndarray = None
+    e: np.ndarray = None
+    n: int = 0
+
+
+def sod_smoothed_deck(out_dir, nxl=200, nyl=8, sr=2, hopt="DERIV=0", width=1.0, cols=6,
+                      alpha=1.0, beta=2.0, endt=SOD_T):
+    """A Sod deck whose initial jump is spread over 2 x `cols` lattice columns of the left
+    spacing (cols/sr on the right), each column its own part with RO and T0 taken from
+    rho(x), p(x) = f_L + (f_R - f_L) / (1 + exp(-(x - 0.5) / (width dx))).
+
+    Used because the engine's continuity equation cannot start from the sharp 8:1 density
+    jump of decks/sod_2d.k (docs/validation.md). Written as out_dir/sod_2d.k."""
+    cslh, hmin, hmax, deriv = h_option(hopt, "sod")
+    dx = 0.5 / nxl
+    hy = nyl * dx
+    L, R = riemann.SOD_LEFT, riemann.SOD_RIGHT
+
+    def prof(xc):
+        w = 1.0 / (1.0 + math.exp(-(xc - 0.5) / (width * dx)))
+        rho = L.rho + (R.rho - L.rho) * w
+        p = L.p + (R.p - L.p) * w
+        return rho, p / (0.4 * rho)
+    # (x0, ncols, spacing, rows, rho, e): bulk left, columns, bulk right
+    boxes = [(0.0, nxl - cols, dx, nyl, L.rho, L.p / (0.4 * L.rho))]
+    for k in range(cols):
+        x0 = 0.5 - (cols - k) * dx
+        boxes.append((x0, 1, dx, nyl) + prof(x0 + 0.5 * dx))
+    rcols = max(1, cols // sr)
+    dxr = sr * dx
+    for k in range(rcols):
+        x0 = 0.5 + k * dxr
+        boxes.append((x0, 1, dxr, nyl // sr) + prof(x0 + 0.5 * dxr))
+    boxes.append((0.5 + rcols * dxr, nxl // sr - rcols, dxr, nyl // sr, R.rho,
+                  R.p / (0.4 * R.rho)))
+    lines = ["*KEYWORD", "*TITLE",
+             f"Sod shock tube, initial jump smoothed over {2 * cols} columns (width {width} dx)",
+             "*CONTROL_TERMINATION", f10(endt),
+             "*CONTROL_TIMESTEP", f10(None, 0.9),
+             "*CONTROL_SPH", f10(1, None, None, 2), f10(0, deriv),
+             "*CONTROL_BULK_VISCOSITY", f10(beta, alpha),
+             "*DATABASE_BINARY_D3PLOT", f10(endt / 2.0),
+             "*SECTION_SPH", f10(1, cslh, hmin, hmax)]
+    for k, (x0, nc, sp, rows, rho, e) in enumerate(boxes, start=1):
+        lines += ["*PART", f"gas column group {k}", f10(k, 1, k, k),
+                  "*MAT_NULL", f10(k, rho, 0.0, 0.0),
+                  "*EOS_IDEAL_GAS", f10(k, 1.0, 1.4, 0.0, 0.0, e, 1.0, 0.0),
+                  "*DEFINE_SPH_MESH_BOX", f10(x0, 0.0, 0.0, nc * sp, hy, 1.0),
+                  f10(k, nc, rows, 1)]
+    lines += ["*BOUNDARY_SPH_SYMMETRY_PLANE",
+              f10(0.0, 0.0, 0.0, 1.0, 0.0, 0.0), f10(1.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+              f10(0.0, 0.0, 0.0, 0.0, 1.0, 0.0), f10(0.0, hy, 0.0, 0.0, 0.0, 0.0), "*END"]
+    os.makedirs(out_dir, exist_ok=True)
+    path = os.path.join(out_dir, "sod_2d.k")
+    with open(path, "w") as fh:
+        fh.write("\n".join(lines) + "\n")
+    return path
+
+
+def sod_params(nxl, hopt="DERIV=0"):
+    cslh, hmin, hmax, deriv = h_option(hopt, "sod")
+    return {"NXL": nxl, "CSLH": cslh, "HMIN": hmin, "HMAX": hmax, "DERIV": deriv}
+
+
+def run_sod(out_dir, nxl=200, hopt="DERIV=0", extra=None, smoothed=None):
+    """Run decks/sod_2d.k; L1 errors of rho, u, p against the exact solution at t = 0.2.
+
+    L1 = mean over the particles with 0.1 < x < 0.9 of |f_i - f_exact(x_i)| (every row of
+    the strip: the symmetry planes make it an infinite tube in y)."""
+    if smoothed is not None:   # dict of sod_smoothed_deck arguments
+        deck = sod_smoothed_deck(out_dir, nxl=nxl, hopt=hopt, **smoothed)
+        params = {}
+    else:
+        deck = SOD_DECK
+        params = sod_params(nxl, hopt)
+        params.update(extra or {})
+    res = SodResult(run_deck(deck, out_dir, params))
+    if not res.run.states:
+        return res
+    t, path = res.run.states[-1]
+    res.t = t
+    if not res.run.ok or abs(t - SOD_T) > 1e-9:
+        return res
+    pts, pd = read_state(path)
+    x = pts[:, 0]
+    sel = (x > SOD_WINDOW[0]) & (x < SOD_WINDOW[1])
+    res.x, res.rho = x[sel], pd["density"][sel]
+    res.u, res.p, res.e = pd["velocity"][sel, 0], pd["pressure"][sel], pd["internal_energy"][sel]
+    res.n = int(pts.shape[0])
+    rho_x, u_x, p_x, _ = riemann.profile(riemann.SOD_LEFT, riemann.SOD_RIGHT, res.x, t, 0.5)
+    res.l1_rho = float(np.mean(np.abs(res.rho - rho_x)))
+    res.l1_u = float(np.mean(np.abs(res.u - u_x)))
+    res.l1_p = float(np.mean(np.abs(res.p - p_x)))
+    return res
+
+
+# ------------------------------------------------------------------ 2D dam break
+
+DAM_DECK = os.path.join(DECKS, "dam_break_2d.k")
+DAM_L = 0.146
+DAM_G = 9.81
+DAM_TSCALE = math.sqrt(2.0 * DAM_G / DAM_L)   # T = t sqrt(2 g / L)
+DAM_TMAX = 3.0                                # the error is measured over T <= 3
+
+
+def dam_deck_variant(out_dir, hopt=None, dt_out=0.005):
+    """decks/dam_break_2d.k with only the output interval (and the h option) changed.
+
+    Returns the path of the copy, written as out_dir/dam_break_2d.k (same stem)."""
+    with open(DAM_DECK) as fh:
+        lines = fh.read().splitlines()
+    out, pending = [], None
+    for line in lines:
+        kw = line.strip().upper() if line.startswith("*") else None
+        if kw is not None:
+            pending = kw
+            out.append(line)
+            continue
+        if line.startswith("$") or pending is None:
+            out.append(line)
+            continue
+        if pending == "*DATABASE_BINARY_D3PLOT":
+            out.append(f10(dt_out))
+            pending = None
+            continue
+        if pending == "*SECTION_SPH" and hopt is not None:
+            cslh, hmin, hmax, _ = h_option(hopt, "dam")
+            secid = line[:10]
+            out.append(secid + f10(cslh, hmin, hmax) + line[40:])
+            pending = None
+            continue
+        if pending == "*CONTROL_SPH" and hopt is not None:
+            out.append(line)
+            out.append(f10(0, h_option(hopt, "dam")[3]))      # card 2: CONT, DERIV
+            pending = None
+            continue
+        out.append(line)
+        pending = None if pending in ("*DATABASE_BINARY_D3PLOT", "*SECTION_SPH",
+                                      "*CONTROL_SPH") else pending
+    os.makedirs(out_dir, exist_ok=True)
+    path = os.path.join(out_dir, "dam_break_2d.k")
+    with open(path, "w") as fh:
+        fh.write("\n".join(out) + "\n")
+    return path
+
+
+def surge_front(points, nx, L=DAM_L):
+    """x of the surge front: the right edge (centre + dx/2) of the rightmost water particle
+    on the floor (y < 2 dx) that has another floor particle within 1.5 dx, so that a single
+    splashed droplet does not count."""
+    dx = L / nx
+    floor = points[points[:, 1] < 2.0 * dx]
+    if floor.shape[0] < 2:
+        return math.nan
+    order = np.argsort(floor[:, 0])[::-1]
+    fx = floor[order]
+    for k in range(min(fx.shape[0], 50)):
+        d = np.hypot(fx[:, 0] - fx[k, 0], fx[:, 1] - fx[k, 1])
+        d[k] = np.inf
+        if d.min() < 1.5 * dx:
+            return float(fx[k, 0] + 0.5 * dx)
+    return float(fx[0, 0] + 0.5 * dx)
+
+
+@dataclass
+class DamResult:
+    run: RunResult
+    T: np.ndarray = None
+    Z: np.ndarray = None
+    err_ko: float = math.nan
+    err_mm: float = math.nan
+    n: int = 0
+
+
+def front_error(T, Z, Tref, Zref, tmax=DAM_TMAX):
+    """Mean of |Z(T_k) - Z_k| / Z_k over the reference points 0 < T_k <= tmax (Z(T)
+    interpolated linearly between output states)."""
+    sel = (Tref > 0) & (Tref <= tmax) & (Tref <= T.max())
+    if not sel.any():
+        return math.nan
+    Zs = np.interp(Tref[sel], T, Z)
+    return float(np.mean(np.abs(Zs - Zref[sel]) / Zref[sel]))
+
+
+def run_dam(out_dir, nx=40, hopt=None, end_time=0.3, dt_out=0.005):
+    deck = dam_deck_variant(out_dir, hopt, dt_out)
+    res = DamResult(run_deck(deck, out_dir, {"NX": nx}, end_time=end_time))
+    if not res.run.states:
+        return res
+    Ts, Zs = [], []
+    for t, path in res.run.states:
+        pts, _ = read_state(path)
+        res.n = pts.shape[0]
+        Ts.append(t * DAM_TSCALE)
+        Zs.append(surge_front(pts, nx) / DAM_L)
+    res.T, res.Z = np.array(Ts), np.array(Zs)
+    Tk, Zk, _ = load_csv("dambreak_koshizuka_oka_1996.csv")
+    Tm, Zm, _ = load_csv("dambreak_martin_moyce_1952.csv")
+    res.err_ko = front_error(res.T, res.Z, Tk, Zk)
+    res.err_mm = front_error(res.T, res.Z, Tm, Zm)
+    return res
+
+
+# ------------------------------------------------------------------ still-water tank
+
+TANK_H = 0.5
+TANK_W = 1.0
+TANK_G = 9.81
+TANK_RHO = 1000.0
+
+
+def tank_deck(nz=20, hopt=None, H=TANK_H, W=TANK_W, g=TANK_G, endtim=0.6, damping=40.0,
+              c_factor=10.0):
+    """A 2D water block H deep in a W wide tank with symmetry-plane walls, settled under
+    gravity with *DAMPING_GLOBAL (the set-up of tests/deckgen.py's tank_deck)."""
+    cslh, hmin, hmax, deriv = h_option(hopt, "tank")
+    dx = H / nz
+    nx = int(round(W / dx))
+    c0 = c_factor * math.sqrt(g * H)
+    rho0 = TANK_RHO
+    lines = ["*KEYWORD", "*TITLE", "still water tank 2D, symmetry-plane walls",
+             "*CONTROL_TERMINATION", f10(endtim),
+             "*CONTROL_TIMESTEP", f10(None, 0.9),
+             "*CONTROL_SPH", f10(1, None, None, 2), f10(0, deriv),
+             "*CONTROL_BULK_VISCOSITY", f10(0.0, 0.02),
+             "*DATABASE_BINARY_D3PLOT", f10(endtim / 3.0),
+             "*PART", "water", f10(1, 1, 1, 1),
+             "*SECTION_SPH", f10(1, cslh, hmin, hmax),
+             "*MAT_NULL", f10(1, rho0, -1.0e9, 0.0),
+             "*EOS_MURNAGHAN", f10(1, 7.0, rho0 * c0 * c0 / 7.0),
+             "*DEFINE_SPH_MESH_BOX", f10(0.0, 0.0, 0.0, W, H, 1.0), f10(1, nx, nz, 1),
+             "*LOAD_BODY_Y", f10(1, g),
+             "*DEFINE_CURVE", f10(1), f"{0.0:>20.6e}{1.0:>20.6e}", f"{1e3:>20.6e}{1.0:>20.6e}",
+             "*DAMPING_GLOBAL", f10(0, damping),
+             "*BOUNDARY_SPH_SYMMETRY_PLANE",
+             f10(0.0, 0.0, 0.0, 1.0, 0.0, 0.0),
+             f10(W, 0.0, 0.0, W - 1.0, 0.0, 0.0),
+             f10(0.0, 0.0, 0.0, 0.0, 1.0, 0.0),
+             "*END"]
+    return "\n".join(lines) + "\n", dict(dx=dx, c0=c0, rho0=rho0, H=H, W=W, g=g, nx=nx)
+
+
+@dataclass
+class TankResult:
+    run: RunResult
+    rms: float = math.nan
+    max_err: float = math.nan
+    Hs: float = math.nan
+    y: np.ndarray = None
+    p: np.ndarray = None
+    n: int = 0
+
+
+def run_tank(out_dir, nz=20, hopt=None):
+    """RMS of p - rho0 g (H_s - y) over all particles / (rho0 g H) at the end of settling.
+
+    H_s, the settled free surface, is the top particle row's mean y + dx/2."""
+    text, info = tank_deck(nz, hopt)
+    os.makedirs(out_dir, exist_ok=True)
+    deck = os.path.join(out_dir, "tank_2d.k")
+    with open(deck, "w") as fh:
+        fh.write(text)
+    res = TankResult(run_deck(deck, out_dir))
+    if not res.run.ok or not res.run.states:
+        return res
+    pts, pd = read_state(res.run.states[-1][1])
+    y, p = pts[:, 1], pd["pressure"]
+    dx = info["dx"]
+    top = y > y.max() - 0.5 * dx
+    res.Hs = float(y[top].mean() + 0.5 * dx)
+    ref = info["rho0"] * info["g"] * (res.Hs - y)
+    scale = info["rho0"] * info["g"] * info["H"]
+    res.rms = float(np.sqrt(np.mean((p - ref) ** 2)) / scale)
+    res.max_err = float(np.max(np.abs(p - ref)) / scale)
+    res.y, res.p, res.n = y, p, pts.shape[0]
+    return res

@@ -1,0 +1,558 @@
+"""Run the validation cases and write docs/validation.md with its plots.
+
+    python -m sphdyna.validation.run            # `make validate`: the cases, < ~10 min
+    python -m sphdyna.validation.run --chart    # `make chart`: also the speed-vs-accuracy
+                                                # sweep (3 resolutions x the h options)
+
+Runs go to out/validation/ (override with --out). The chart sweep's numbers are kept in
+docs/img/validation_chart.csv so that a later plain run still shows them.
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+import datetime
+import math
+import os
+import platform
+import sys
+import time
+
+import numpy as np
+
+from . import cases, riemann
+
+DOCS = os.path.join(cases.ROOT, "docs")
+IMG = os.path.join(DOCS, "img")
+CHART_CSV = os.path.join(IMG, "validation_chart.csv")
+
+# resolutions: the figures, the h-option table, and the chart sweep
+SOD_NX, SOD_NX_OPT, SOD_NX_CHART = 400, 200, (100, 200, 400)
+DAM_NX, DAM_NX_OPT, DAM_NX_CHART = 40, 20, (10, 20, 30)
+TANK_NZ, TANK_NZ_OPT, TANK_NZ_CHART = 20, 20, (10, 20, 30)
+
+
+def _plt():
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    return plt
+
+
+def say(msg):
+    print(msg, flush=True)
+
+
+def fmt(v, spec=".4f"):
+    return "n/a" if v is None or (isinstance(v, float) and math.isnan(v)) else format(v, spec)
+
+
+def pct(v):
+    return "n/a" if v is None or math.isnan(v) else f"{100 * v:.1f} %"
+
+
+# ------------------------------------------------------------------ the cases
+
+
+def riemann_table():
+    s = riemann.solve(riemann.SOD_LEFT, riemann.SOD_RIGHT, 1.4)
+    pos = s.positions(0.2, 0.5)
+    rows = [("p*", s.p, "0.303130"), ("u*", s.u, "0.927453"), ("rho*L", s.rho_l, "0.426319"),
+            ("rho*R", s.rho_r, "0.265574"),
+            ("shock speed", s.wave_speeds()["right_head"], "1.752156"),
+            ("head x(0.2)", pos["left_head"], "0.26336"),
+            ("tail x(0.2)", pos["left_tail"], "0.48595"),
+            ("contact x(0.2)", pos["contact"], "0.68549"),
+            ("shock x(0.2)", pos["right_head"], "0.85043")]
+    return rows
+
+
+def sod_cases(out):
+    say("Sod shock tube ...")
+    sharp = cases.run_sod(os.path.join(out, "sod_sharp"), nxl=SOD_NX_OPT)
+    say(f"  decks/sod_2d.k as written (sharp jump): ok={sharp.run.ok} {sharp.run.message}")
+    main = cases.run_sod(os.path.join(out, f"sod_{SOD_NX}"), nxl=SOD_NX, smoothed=cases.SOD_SMOOTH)
+    say(f"  smoothed start NXL={SOD_NX}: L1 rho {fmt(main.l1_rho)} ({main.run.wall:.1f} s)")
+    opts = {}
+    for name in cases.distinct_options("sod"):
+        r = cases.run_sod(os.path.join(out, f"sod_{SOD_NX_OPT}_{_tag(name)}"), nxl=SOD_NX_OPT,
+                          hopt=name, smoothed=cases.SOD_SMOOTH)
+        opts[name] = r
+        say(f"  {name:10s} NXL={SOD_NX_OPT}: L1 rho {fmt(r.l1_rho)} ({r.run.wall:.1f} s) "
+            f"{r.run.message if not r.run.ok else ''}")
+    return sharp, main, opts
+
+
+def dam_cases(out):
+    say("2D dam break ...")
+    runs = {}
+    for nx in sorted({DAM_NX_OPT, DAM_NX}):
+        r = cases.run_dam(os.path.join(out, f"dam_{nx}"), nx=nx)
+        runs[nx] = r
+        say(f"  NX={nx}: vs K&O {pct(r.err_ko)}, vs M&M {pct(r.err_mm)} ({r.run.wall:.1f} s)")
+    opts = {}
+    for name in cases.distinct_options("dam"):
+        if name == "DERIV=0" and DAM_NX_OPT in runs:
+            opts[name] = runs[DAM_NX_OPT]
+            continue
+        r = cases.run_dam(os.path.join(out, f"dam_{DAM_NX_OPT}_{_tag(name)}"), nx=DAM_NX_OPT,
+                          hopt=name)
+        opts[name] = r
+        say(f"  {name:10s} NX={DAM_NX_OPT}: vs K&O {pct(r.err_ko)} ({r.run.wall:.1f} s) "
+            f"{r.run.message if not r.run.ok else ''}")
+    return runs, opts
+
+
+def tank_cases(out):
+    say("still-water tank ...")
+    main = cases.run_tank(os.path.join(out, f"tank_{TANK_NZ}"), nz=TANK_NZ)
+    say(f"  NZ={TANK_NZ}: RMS {pct(main.rms)} ({main.run.wall:.1f} s)")
+    opts = {}
+    for name in cases.distinct_options("tank"):
+        if name == "DERIV=0" and TANK_NZ_OPT == TANK_NZ:
+            opts[name] = main
+            continue
+        r = cases.run_tank(os.path.join(out, f"tank_{TANK_NZ_OPT}_{_tag(name)}"),
+                           nz=TANK_NZ_OPT, hopt=name)
+        opts[name] = r
+        say(f"  {name:10s} NZ={TANK_NZ_OPT}: RMS {pct(r.rms)} ({r.run.wall:.1f} s) "
+            f"{r.run.message if not r.run.ok else ''}")
+    return main, opts
+
+
+def _tag(name):
+    return name.replace(" ", "").replace("=", "").replace(".", "")
+
+
+# ------------------------------------------------------------------ plots
+
+
+def plot_sod(res, path):
+    plt = _plt()
+    fig, axs = plt.subplots(2, 2, figsize=(10, 7), sharex=True)
+    xe = np.linspace(0.0, 1.0, 2001)
+    rho, u, p, e = riemann.profile(riemann.SOD_LEFT, riemann.SOD_RIGHT, xe, res.t, 0.5)
+    for ax, sph, ex, name in zip(axs.ravel(), (res.rho, res.u, res.p, res.e), (rho, u, p, e),
+                                 ("density", "velocity u", "pressure", "internal energy e")):
+        ax.plot(res.x, sph, ".", ms=2.5, color="tab:blue", label="sphdyna (every particle)")
+        ax.plot(xe, ex, "-", color="k", lw=1.2, label="exact (Toro)")
+        ax.set_ylabel(name)
+        ax.set_xlim(0.0, 1.0)
+        ax.grid(alpha=0.3)
+        ax.axvspan(0.0, cases.SOD_WINDOW[0], color="0.9")
+        ax.axvspan(cases.SOD_WINDOW[1], 1.0, color="0.9")
+    axs[0, 0].legend(loc="lower left", fontsize=8)
+    for ax in axs[1]:
+        ax.set_xlabel("x")
+    fig.suptitle(f"Sod shock tube at t = {res.t:g}: NXL = {SOD_NX} (left spacing "
+                 f"{0.5 / SOD_NX:g}), {res.n} particles; L1(rho) = {res.l1_rho:.4f} "
+                 "(grey: not compared)", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def plot_dam(runs, path):
+    plt = _plt()
+    Tk, Zk, _ = cases.load_csv("dambreak_koshizuka_oka_1996.csv")
+    Tm, Zm, _ = cases.load_csv("dambreak_martin_moyce_1952.csv")
+    fig, ax = plt.subplots(figsize=(7, 5))
+    styles = ["-", "--", ":"]
+    for k, (nx, r) in enumerate(sorted(runs.items())):
+        if r.T is not None:
+            ax.plot(r.T, r.Z, styles[k % 3], color="tab:blue",
+                    label=f"sphdyna NX = {nx} ({r.n} particles): {pct(r.err_ko)} off K&O")
+    ax.plot(Tk, Zk, "s", mfc="none", color="tab:red", label="Koshizuka & Oka (1996)")
+    ax.plot(Tm, Zm, "o", mfc="none", color="tab:green", label="Martin & Moyce (1952), n² = 2")
+    ax.axvline(cases.DAM_TMAX, color="0.6", lw=0.8)
+    ax.axhline(4.0, color="0.6", lw=0.8, ls="--")
+    ax.text(0.1, 3.9, "tank wall x = 4L", fontsize=8, va="top", color="0.4")
+    ax.text(cases.DAM_TMAX + 0.03, 1.1, "error measured\nfor T ≤ 3", fontsize=8, color="0.4")
+    ax.set_xlabel("T = t √(2g/L)")
+    ax.set_ylabel("Z = x_front / L")
+    ax.set_xlim(0, 3.6)
+    ax.set_ylim(0.9, 4.3)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(0.0, 0.93))
+    ax.set_title("2D dam break (column L × 2L, L = 0.146 m): surge front", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def plot_tank(res, path):
+    plt = _plt()
+    H, g, rho0 = cases.TANK_H, cases.TANK_G, cases.TANK_RHO
+    depth = (res.Hs - res.y) / H
+    fig, ax = plt.subplots(figsize=(6, 5))
+    ax.plot(res.p / (rho0 * g * H), depth, ".", ms=3, color="tab:blue",
+            label=f"sphdyna, every particle ({res.n})")
+    d = np.linspace(0, depth.max(), 10)
+    ax.plot(d, d, "k-", lw=1.2, label="ρ g (H_s − y)")
+    ax.invert_yaxis()
+    ax.set_xlabel("p / (ρ g H)")
+    ax.set_ylabel("depth (H_s − y) / H")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    ax.set_title(f"Still water, 2D, NZ = {TANK_NZ}: RMS error {100 * res.rms:.2f} % of ρgH",
+                 fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+# ------------------------------------------------------------------ chart sweep
+
+
+def chart_sweep(out):
+    rows = []
+    specs = [("sod", SOD_NX_CHART, "L1 density"), ("dam", DAM_NX_CHART, "mean rel. error vs K&O"),
+             ("tank", TANK_NZ_CHART, "RMS / (rho g H)")]
+    for case, resolutions, metric in specs:
+        for nres in resolutions:
+            for name in cases.distinct_options(case):
+                d = os.path.join(out, "chart", f"{case}_{nres}_{_tag(name)}")
+                if case == "sod":
+                    r = cases.run_sod(d, nxl=nres, hopt=name, smoothed=cases.SOD_SMOOTH)
+                    err = r.l1_rho
+                elif case == "dam":
+                    r = cases.run_dam(d, nx=nres, hopt=name)
+                    err = r.err_ko
+                else:
+                    r = cases.run_tank(d, nz=nres, hopt=name)
+                    err = r.rms
+                rows.append(dict(case=case, resolution=nres, option=name, metric=metric,
+                                 error=err, wall_s=r.run.wall, engine_s=r.run.engine_wall,
+                                 cycles=r.run.cycles, particles=r.n, ok=int(r.run.ok)))
+                say(f"  chart {case} {nres} {name}: error {fmt(err)} in {r.run.wall:.1f} s")
+    os.makedirs(IMG, exist_ok=True)
+    with open(CHART_CSV, "w", newline="") as fh:
+        fh.write("# sphdyna validation: speed vs accuracy sweep (python -m sphdyna.validation.run"
+                 " --chart); wall_s = run wall time incl. start-up, engine_s = engine loop\n")
+        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    return rows
+
+
+def read_chart():
+    if not os.path.exists(CHART_CSV):
+        return None
+    with open(CHART_CSV) as fh:
+        rows = list(csv.DictReader(ln for ln in fh if not ln.startswith("#")))
+    for r in rows:
+        for k in ("error", "wall_s", "engine_s"):
+            r[k] = float(r[k])
+        for k in ("resolution", "cycles", "particles", "ok"):
+            r[k] = int(float(r[k]))
+    return rows
+
+
+def pareto(rows):
+    """The rows no other row beats in both time and error (engine time, finite errors)."""
+    ok = [r for r in rows if r["ok"] and np.isfinite(r["error"])]
+    best = []
+    for r in ok:
+        if not any((o["engine_s"] <= r["engine_s"] and o["error"] <= r["error"]) and
+                   (o["engine_s"] < r["engine_s"] or o["error"] < r["error"]) for o in ok):
+            best.append(r)
+    return sorted(best, key=lambda r: r["engine_s"])
+
+
+def plot_chart(rows, case, title, path):
+    plt = _plt()
+    sub = [r for r in rows if r["case"] == case and r["ok"] and np.isfinite(r["error"])]
+    if not sub:
+        return False
+    fig, ax = plt.subplots(figsize=(7, 5))
+    names = list(dict.fromkeys(r["option"] for r in sub))
+    markers = "osD^v<>p"
+    for k, name in enumerate(names):
+        pts = sorted((r for r in sub if r["option"] == name), key=lambda r: r["resolution"])
+        ax.loglog([r["engine_s"] for r in pts], [r["error"] for r in pts], "-" + markers[k % 8],
+                  mfc="none", label=name)
+    front = pareto(sub)
+    ax.loglog([r["engine_s"] for r in front], [r["error"] for r in front], "k:", lw=1.5,
+              label="Pareto front")
+    for k, r in enumerate(front):
+        ax.annotate(f"{r['option']}, {r['resolution']}", (r["engine_s"], r["error"]),
+                    fontsize=7, xytext=(4, 4 if k % 2 == 0 else -10), textcoords="offset points")
+    from matplotlib.ticker import FuncFormatter
+
+    def tick(v, _pos):
+        lead = round(v / 10 ** math.floor(math.log10(v))) if v > 0 else 0
+        return f"{v:g}" if lead in (1, 2, 5) else ""
+    ax.xaxis.set_major_formatter(FuncFormatter(tick))
+    ax.xaxis.set_minor_formatter(FuncFormatter(tick))
+    ax.set_xlabel("engine wall time [s] (one thread)")
+    ax.set_ylabel(sub[0]["metric"])
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=8)
+    ax.set_title(title, fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return True
+
+
+# ------------------------------------------------------------------ the page
+
+
+def write_page(path, sod, dam, tank, chart, timings, total):
+    sharp, sod_main, sod_opts = sod
+    dam_runs, dam_opts = dam
+    tank_main, tank_opts = tank
+    _, _, ko_src = cases.load_csv("dambreak_koshizuka_oka_1996.csv")
+    _, _, mm_src = cases.load_csv("dambreak_martin_moyce_1952.csv")
+    dmain = dam_runs[DAM_NX]
+    L = []
+    a = L.append
+    a("# Validation against independent references")
+    a("")
+    a("Generated by `make validate` (`.venv/bin/python -m sphdyna.validation.run`) on "
+      f"{datetime.date.today().isoformat()}, {platform.machine()}, Python "
+      f"{platform.python_version()}; every run single-threaded (`NUMBA_NUM_THREADS=1`, see "
+      "*Run times*). Do not edit by hand: change `sphdyna/validation/` and rerun.")
+    a("")
+    a("| case | reference | measured | resolution |")
+    a("|---|---|---|---|")
+    a(f"| Sod shock tube, t = 0.2 | exact Riemann solution (Toro 2009) | L1(ρ) = "
+      f"{fmt(sod_main.l1_rho)}, L1(u) = {fmt(sod_main.l1_u)}, L1(p) = {fmt(sod_main.l1_p)} "
+      f"(smoothed start; the sharp deck: {'runs' if sharp.run.ok else 'unstable'}) | "
+      f"NXL = {SOD_NX}, {sod_main.n} particles |")
+    a(f"| 2D dam break, surge front | Koshizuka & Oka (1996) | mean relative error "
+      f"{pct(dmain.err_ko)} (T ≤ 3) | NX = {DAM_NX}, {dmain.n} particles |")
+    a(f"| | Martin & Moyce (1952) | {pct(dmain.err_mm)} | |")
+    a(f"| still-water tank, 2D | ρ g (H_s − y) | RMS {100 * tank_main.rms:.2f} % of ρgH "
+      f"(max {100 * tank_main.max_err:.2f} %) | NZ = {TANK_NZ}, {tank_main.n} particles |")
+    a("")
+    # ---------------------------------------------------------------- Riemann
+    a("## Exact Riemann solver")
+    a("")
+    a("`sphdyna/validation/riemann.py`: Toro, *Riemann Solvers and Numerical Methods for Fluid "
+      "Dynamics*, 3rd ed. (2009), ch. 4: Newton iteration on p* from Toro's adaptive guess, "
+      "then the self-similar solution sampled at x/t. `tests/test_validation_riemann.py` checks "
+      "it against the numbers below and against Toro's Table 4.3 (tests 2 = the 123 problem, "
+      "3, 4, 5).")
+    a("")
+    a("| Sod, γ = 1.4, x0 = 0.5 | this solver | reference (/work/shared/data/README.md) |")
+    a("|---|---|---|")
+    for name, v, ref in riemann_table():
+        a(f"| {name} | {v:.6f} | {ref} |")
+    a("")
+    # ---------------------------------------------------------------- Sod
+    a("## Sod shock tube")
+    a("")
+    a("Sod (1978), J. Comput. Phys. 27: left ρ = 1, p = 1, right ρ = 0.125, p = 0.1, u = 0, "
+      "γ = 1.4, diaphragm at x = 0.5, compared at t = 0.2 with the exact solution above.")
+    a("")
+    a("**Deck** `decks/sod_2d.k`: two parts, each `*MAT_NULL` (RO = 1 and 0.125, PC = 0) with "
+      "its own `*EOS_IDEAL_GAS` (CV0 = 1, CP0 = 1.4, T0 = e0 = 2.5 and 2.0); a strip "
+      "x ∈ [0, 1] of NYL = 8 rows of the left spacing dx = 0.5/NXL, with symmetry planes on "
+      "all four sides (an infinite tube in y; the waves do not reach the end walls by t = 0.2). "
+      "The right gas has twice the spacing in x and y (SR = 2), so the particle mass ratio is "
+      "0.125 × 4 = 1/2 (SR = 1 gives 1/8); Monaghan viscosity α = 1 (Q2), β = 2 (Q1).")
+    a("")
+    if not sharp.run.ok:
+        a(f"**The deck as written does not run**: `sphdyna run decks/sod_2d.k -p NXL="
+          f"{SOD_NX_OPT}` stops with *{sharp.run.message.replace('sphdyna: error: ', '')}*. "
+          "The first column of right-hand gas expands instead of being compressed (ρ/ρ0 falls "
+          "0.94, 0.81, 0.67, ... 0.08 over the first 12 cycles, every row alike) until its "
+          "density is negative. Cause: the continuity sum dρ_i/dt = Σ_j m_j v_ij·∇W_ij weighs "
+          "each neighbour by m_j instead of ρ_i m_j/ρ_j, so across the 8:1 jump the dense "
+          "neighbours count 8 times too much; the light particle runs away from them and reads "
+          "that as expansion. The same happens with SR = 1, with constant h, with NYL = 16. "
+          "A scratch copy of the pair pass with the ρ_i m_j/ρ_j weight (Colagrossi & Landrini "
+          "2003) runs it cleanly (not part of the engine; reported to the engine owners).")
+        a("")
+    a(f"**What is measured instead**: the same set-up with the jump spread over "
+      f"{2 * cases.SOD_SMOOTH['cols']} lattice columns ({cases.SOD_SMOOTH['cols']} of dx left, "
+      f"{cases.SOD_SMOOTH['cols'] // 2} of 2dx right, each column its own part with RO and T0 "
+      f"from a logistic profile of width {cases.SOD_SMOOTH['width']} dx), "
+      "generated by `cases.sod_smoothed_deck`; the smoothing is narrower than the kernel "
+      "(2.4 dx); spreading the initial jump over a few spacings is common practice for SPH "
+      "shock tubes. L1 = mean over the "
+      "particles with 0.1 < x < 0.9 of |f_i − f_exact(x_i)|.")
+    a("")
+    a("![Sod profiles](img/validation_sod.png)")
+    a("")
+    a("With the deck's CSLH = 1.2 (the LS-DYNA default; about 18 neighbours) the plateau "
+      "between the rarefaction and the contact comes out about 11 % too dense (ρ ≈ 0.47 "
+      "against 0.426, p ≈ 0.35 against 0.303, u ≈ 0.88 against 0.93), on the left isentrope "
+      "p/ρ^1.4 = 1 but not expanded far enough, and the contact shows the usual SPH pressure "
+      "blip. With CSLH = 1.5 the plateau is within 1 % (table below).")
+    a("")
+    a(f"Smoothing-length options at NXL = {SOD_NX_OPT} (deck CSLH 1.2):")
+    a("")
+    a("| h option | L1 ρ | L1 u | L1 p | wall [s] |")
+    a("|---|---|---|---|---|")
+    for name, r in sod_opts.items():
+        extra = "" if r.run.ok else f" ({r.run.message})"
+        a(f"| {name} | {fmt(r.l1_rho)}{extra} | {fmt(r.l1_u)} | {fmt(r.l1_p)} | "
+          f"{r.run.wall:.1f} |")
+    a("")
+    # ---------------------------------------------------------------- dam
+    a("## 2D dam break")
+    a("")
+    a("`decks/dam_break_2d.k` (water column L × 2L, L = 0.146 m, in a 4L-wide tank, "
+      "symmetry-plane walls, Murnaghan/Tait water with c0 = 10 √(2gL), α = 0.05, MU = 0.001), "
+      "run with `-p NX=...` and a copy whose only change is the output interval (0.005 s) "
+      "and, for the h options, the `*SECTION_SPH` / `*CONTROL_SPH` card 2 fields. "
+      "Surge front: the right edge (centre + dx/2) of the rightmost particle with y < 2 dx "
+      "that has another floor particle within 1.5 dx (a lone droplet does not count). "
+      "Z = x/L against T = t √(2g/L); the error is the mean of |Z − Z_ref|/Z_ref over the "
+      "reference points with T ≤ 3, Z interpolated between states.")
+    a("")
+    a("References (copied to `sphdyna/validation/data/` with their source lines):")
+    a("")
+    for src in (ko_src, mm_src):
+        a("- " + " ".join(src))
+    a("")
+    a("![dam break front](img/validation_dambreak.png)")
+    a("")
+    a("| NX | particles | vs Koshizuka & Oka | vs Martin & Moyce | wall [s] |")
+    a("|---|---|---|---|---|")
+    for nx, r in sorted(dam_runs.items()):
+        a(f"| {nx} | {r.n} | {pct(r.err_ko)} | {pct(r.err_mm)} | {r.run.wall:.1f} |")
+    a("")
+    Tm, Zm, _ = cases.load_csv("dambreak_martin_moyce_1952.csv")
+    Tk, Zk, _ = cases.load_csv("dambreak_koshizuka_oka_1996.csv")
+
+    def slope(T, Z, lo=1.4, hi=2.9):
+        sel = (T >= lo) & (T <= hi) & (Z < 3.95)
+        return float(np.polyfit(T[sel], Z[sel], 1)[0]) if sel.sum() >= 2 else math.nan
+    a("The computed front runs ahead of both experiments from the start (the experiments "
+      "lose time to the gate, floor friction and the 3D column; the model has none of them), "
+      f"then moves at about the measured speed: dZ/dT = {slope(dmain.T, dmain.Z):.2f} for "
+      f"1.4 ≤ T ≤ 2.9 against {slope(Tm, Zm):.2f} (M&M) and {slope(Tk, Zk):.2f} (K&O), "
+      "the shallow-water (Ritter) limit being 2. It reaches the far wall (Z = 4) at T ≈ 3, "
+      "so the T ≤ 3 window is the whole run-out.")
+    a("")
+    a(f"Smoothing-length options at NX = {DAM_NX_OPT} (deck CSLH 1.3):")
+    a("")
+    a("| h option | vs K&O | vs M&M | wall [s] |")
+    a("|---|---|---|---|")
+    for name, r in dam_opts.items():
+        extra = "" if r.run.ok else f" ({r.run.message})"
+        a(f"| {name} | {pct(r.err_ko)}{extra} | {pct(r.err_mm)} | {r.run.wall:.1f} |")
+    a("")
+    # ---------------------------------------------------------------- tank
+    a("## Still-water tank")
+    a("")
+    a(f"A 2D water block H = {cases.TANK_H} m deep in a {cases.TANK_W} m tank, symmetry-plane "
+      "walls, Murnaghan water with c0 = 10 √(gH), settled for 0.6 s under gravity with "
+      "`*DAMPING_GLOBAL` 40 (the set-up of `tests/deckgen.py`'s `tank_deck`, copied as "
+      "`cases.tank_deck`). Reference: hydrostatics p = ρ0 g (H_s − y), H_s the settled "
+      f"surface (top row + dx/2; {fmt(tank_main.Hs, '.5f')} m). Error: RMS over all particles "
+      "of p − ρ0 g (H_s − y), divided by ρ0 g H.")
+    a("")
+    a("![tank pressure](img/validation_tank.png)")
+    a("")
+    a(f"Smoothing-length options at NZ = {TANK_NZ_OPT} (CSLH 1.3):")
+    a("")
+    a("| h option | RMS / ρgH | max / ρgH | wall [s] |")
+    a("|---|---|---|---|")
+    for name, r in tank_opts.items():
+        extra = "" if r.run.ok else f" ({r.run.message})"
+        a(f"| {name} | {pct(r.rms)}{extra} | {pct(r.max_err)} | {r.run.wall:.1f} |")
+    a("")
+    # ---------------------------------------------------------------- chart
+    a("## Speed against accuracy")
+    a("")
+    if chart:
+        a("`make chart` (`python -m sphdyna.validation.run --chart`): each case at three "
+          "resolutions (Sod NXL " + ", ".join(map(str, SOD_NX_CHART)) + "; dam break NX "
+          + ", ".join(map(str, DAM_NX_CHART)) + "; tank NZ " + ", ".join(map(str, TANK_NZ_CHART))
+          + ") × the h options; engine loop time (one thread) against the error. Numbers: "
+          "`docs/img/validation_chart.csv`.")
+        a("")
+        for case, label in (("sod", "Sod"), ("dam", "dam break"), ("tank", "tank")):
+            a(f"![{label} chart](img/validation_chart_{case}.png)")
+            a("")
+        a("Timings come from a shared two-core machine and scatter by some 20 %. The dam-break "
+          "error is model against experiment, not discretisation error: it grows slightly "
+          "with resolution (about 10 % at NX = 10, 12.5 % at NX = 40) because a coarse run's "
+          "numerical dissipation slows the front towards the (slower) experiments, so the "
+          "coarse 'winners' there are not better physics. For Sod and the tank the error "
+          "falls with resolution as it should.")
+        a("")
+        a("Pareto-best settings (no other run is both faster and more accurate):")
+        a("")
+        a("| case | h option | resolution | error | engine time [s] |")
+        a("|---|---|---|---|---|")
+        for case in ("sod", "dam", "tank"):
+            for r in pareto([r for r in chart if r["case"] == case]):
+                a(f"| {case} | {r['option']} | {r['resolution']} | {r['error']:.4g} | "
+                  f"{r['engine_s']:.2f} |")
+        a("")
+    else:
+        a("Not run yet: `make chart`.")
+        a("")
+    # ---------------------------------------------------------------- how
+    a("## Commands and run times")
+    a("")
+    a("```")
+    a("make validate          # .venv/bin/python -m sphdyna.validation.run")
+    a("make chart             # .venv/bin/python -m sphdyna.validation.run --chart")
+    a(".venv/bin/python -m pytest -q -m slow tests/test_validation_cases.py")
+    a(f"sphdyna run decks/sod_2d.k --out out/sod -p NXL={SOD_NX_OPT}   # stops: see Sod")
+    a(f"sphdyna run decks/dam_break_2d.k --out out/dam -p NX={DAM_NX} --end-time 0.3")
+    a("```")
+    a("")
+    a("| step | wall [s] |")
+    a("|---|---|")
+    for name, t in timings.items():
+        a(f"| {name} | {t:.0f} |")
+    a(f"| total | {total:.0f} |")
+    a("")
+    a("The runs are started with `NUMBA_NUM_THREADS=1` (`SPHDYNA_VALIDATION_THREADS` changes "
+      "it): on a shared two-core machine under load, every parallel kernel launch of a "
+      "two-thread run cost about 10 ms, 190 ms per cycle for an 800-particle tank against "
+      "9 ms with one thread.")
+    a("")
+    with open(path, "w") as fh:
+        fh.write("\n".join(L) + "\n")
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(prog="python -m sphdyna.validation.run", description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--out", default=os.path.join(cases.ROOT, "out", "validation"))
+    ap.add_argument("--chart", action="store_true", help="also run the speed/accuracy sweep")
+    args = ap.parse_args(argv)
+    os.makedirs(IMG, exist_ok=True)
+    t_all = time.perf_counter()
+    timings = {}
+    t0 = time.perf_counter()
+    sod = sod_cases(args.out)
+    timings["Sod"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    dam = dam_cases(args.out)
+    timings["dam break"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    tank = tank_cases(args.out)
+    timings["tank"] = time.perf_counter() - t0
+    if sod[1].x is not None:
+        plot_sod(sod[1], os.path.join(IMG, "validation_sod.png"))
+    plot_dam(dam[0], os.path.join(IMG, "validation_dambreak.png"))
+    if tank[0].y is not None:
+        plot_tank(tank[0], os.path.join(IMG, "validation_tank.png"))
+    if args.chart:
+        t0 = time.perf_counter()
+        say("speed/accuracy sweep ...")
+        chart_sweep(args.out)
+        timings["chart sweep"] = time.perf_counter() - t0
+    chart = read_chart()
+    if chart:
+        for case, title in (("sod", "Sod shock tube: L1 density error"),
+                            ("dam", "2D dam break: surge-front error vs Koshizuka & Oka"),
+                            ("tank", "still-water tank: RMS pressure error / ρgH")):
+            plot_chart(chart, case, title, os.path.join(IMG, f"validation_chart_{case}.png"))
+    total = time.perf_counter() - t_all
+    write_page(os.path.join(DOCS, "validation.md"), sod, dam, tank, chart, timings, total)
+    say(f"wrote docs/validation.md ({total:.0f} s)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

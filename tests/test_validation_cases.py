@@ -1,0 +1,107 @@
+"""Validation against independent references (docs/validation.md, sphdyna.validation).
+
+The slow tests run the cases at the small resolutions of the h-option tables of
+docs/validation.md, single-threaded (each well under a minute here). Their thresholds are the
+measured figures with a margin; the margins cover round-off and platform differences only
+(a run is deterministic on one thread), not a change of the physics.
+"""
+import os
+
+import numpy as np
+import pytest
+
+from sphdyna.validation import DATA_DIR, cases
+
+
+# ------------------------------------------------------------------ fast checks of the tools
+
+
+def test_reference_data_ship_with_their_sources():
+    for name, first in [("dambreak_koshizuka_oka_1996.csv", "Koshizuka & Oka (1996)"),
+                        ("dambreak_martin_moyce_1952.csv", "Martin & Moyce (1952)")]:
+        T, Z, src = cases.load_csv(name)
+        assert src and src[0].startswith(first)
+        assert T.size > 5 and np.all(np.diff(T) > 0) and np.all(np.diff(Z) > 0)
+    assert os.path.exists(os.path.join(DATA_DIR, "dambreak_martin_moyce_1952_height.csv"))
+
+
+def test_surge_front_ignores_a_lone_droplet():
+    nx, L = 20, cases.DAM_L
+    dx = L / nx
+    xs = (np.arange(30) + 0.5) * dx
+    pts = np.column_stack([xs, np.full(30, 0.5 * dx), np.zeros(30)])
+    assert cases.surge_front(pts, nx) == pytest.approx(xs[-1] + 0.5 * dx)
+    drop = np.array([[xs[-1] + 5 * dx, 0.5 * dx, 0.0]])
+    assert cases.surge_front(np.vstack([pts, drop]), nx) == pytest.approx(xs[-1] + 0.5 * dx)
+
+
+def test_front_error_interpolates_and_limits_T():
+    T = np.array([0.0, 1.0, 2.0, 4.0])
+    Z = np.array([1.0, 2.0, 3.0, 5.0])
+    err = cases.front_error(T, Z, np.array([0.0, 0.5, 2.0, 3.5]), np.array([1.0, 1.5, 2.4, 9.0]))
+    assert err == pytest.approx(np.mean([0.0, 0.6 / 2.4]))
+
+
+def test_variant_decks_read(tmp_path):
+    from sphdyna.deck import read_deck
+    for hopt in (None, "const h", "DERIV=1", "CSLH=1.5"):
+        path = cases.dam_deck_variant(str(tmp_path / f"d{hopt}".replace(" ", "")), hopt, 0.005)
+        scene = read_deck(path, overrides={"NX": "10"}, for_run=True)
+        assert scene.d3plot.dt == pytest.approx(0.005)
+        cslh, hmin, hmax, deriv = cases.h_option(hopt, "dam")
+        sec = next(iter(scene.sections.values()))
+        assert (sec.cslh, sec.hmin, sec.hmax, scene.sph.deriv) == (cslh, hmin, hmax, deriv)
+    path = cases.sod_smoothed_deck(str(tmp_path / "sod"), nxl=40, hopt="DERIV=1")
+    scene = read_deck(path, for_run=True)
+    pts = scene.particles()
+    assert pts.nid.size == 40 * 8 + 20 * 4 and scene.sph.deriv == 1
+
+
+# ------------------------------------------------------------------ the cases (slow)
+
+
+@pytest.mark.slow
+def test_sod_l1_density(tmp_path):
+    # Measured 0.0181 (L1 u 0.030, p 0.020) at NXL = 200 (2000 particles), smoothed start,
+    # deck defaults (CSLH 1.2, DERIV 0); 0.0145 at NXL = 400. 0.022 leaves 20 % for
+    # platform differences; a real regression (e.g. lost AV, wrong energy equation) costs
+    # far more: constant h already gives 0.047.
+    r = cases.run_sod(str(tmp_path / "sod"), nxl=200, smoothed=cases.SOD_SMOOTH)
+    assert r.run.ok, r.run.message
+    assert r.t == pytest.approx(0.2)
+    assert r.l1_rho < 0.022, r.l1_rho
+    assert r.l1_p < 0.03 and r.l1_u < 0.045
+
+
+@pytest.mark.slow
+def test_sod_deck_as_written_runs(tmp_path):
+    r = cases.run_sod(str(tmp_path / "sod"), nxl=200)
+    assert r.run.ok, r.run.message
+    assert r.l1_rho < 0.03
+
+
+@pytest.mark.slow
+def test_dam_break_front_against_koshizuka_oka(tmp_path):
+    # Measured at NX = 20 (800 particles): 12.0 % off Koshizuka & Oka, 12.3 % off Martin &
+    # Moyce over T <= 3 (12.5 % / 12.8 % at NX = 40: converged, the gap is model vs
+    # experiment, the front runs ahead). Peer: PySPH is 9.5 % off K&O. Threshold 14 %.
+    r = cases.run_dam(str(tmp_path / "dam"), nx=20)
+    assert r.run.ok, r.run.message
+    assert r.T.max() >= 3.0
+    assert r.err_ko < 0.14, r.err_ko
+    assert r.err_mm < 0.14, r.err_mm
+    # before it reaches the far wall (Z = 4) the front only moves forward, and never faster
+    # than the shallow-water (Ritter) limit dZ/dT = 2 (measured at most 1.5)
+    sel = r.Z < 3.9
+    dZ, dT = np.diff(r.Z[sel]), np.diff(r.T[sel])
+    assert np.all(dZ >= -1e-9)
+    assert np.all(dZ / dT < 2.0)
+
+
+@pytest.mark.slow
+def test_still_water_tank_hydrostatic_pressure(tmp_path):
+    # Measured RMS 0.36 % of rho g H at NZ = 20 (800 particles); the brief's bound is 1 %.
+    r = cases.run_tank(str(tmp_path / "tank"), nz=20)
+    assert r.run.ok, r.run.message
+    assert r.rms < 0.01, r.rms
+    assert abs(r.Hs - cases.TANK_H) < 0.01 * cases.TANK_H
