@@ -141,5 +141,18 @@ def run(deck, out_dir, params, end_time, user_h, quiet):
     log.info(f"wrote {os.path.join(out_dir, stem + '.pvd')}")
 
 
+@main.command(context_settings={"ignore_unknown_options": True, "allow_extra_args": True})
+@click.argument("args", nargs=-1, type=click.UNPROCESSED)
+@_guard
+def view(args):
+    """Render a run to an animated GIF: every particle a sphere of diameter 0.3 h.
+
+    sphdyna view RUN.pvd OUT.gif [--glyph-scale 0.3] [--scalar pressure] [--clim MIN MAX]
+    [--every N] [--fps 8] [--size W H] [--min-px 4] [--still LAST.png]
+    """
+    from .io import render
+    sys.exit(render.main(list(args)) or 0)
+
+
 if __name__ == "__main__":
     main()
