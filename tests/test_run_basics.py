@@ -213,18 +213,14 @@ def test_uniform_expansion_follows_deriv0_law(tmp_path):
 def test_blow_up_stops_cleanly_and_keeps_written_states(tmp_path):
     """TSSFAC far above 1: the run must detect the blow-up, exit 3 with one line, and leave
     a PVD that lists only complete states."""
-    text = open(os.path.join(ROOT, "decks", "dam_break_2d.k")).read()
-    marker = "                 0.9\n"
-    assert marker in text
-    deck = tmp_path / "unstable.k"
-    deck.write_text(text.replace(marker, "                 6.0\n")
-                    .replace("      0.02\n*DATABASE_GLSTAT", "     0.002\n*DATABASE_GLSTAT"))
+    deck = os.path.join(ROOT, "decks", "unstable_tssfac.k")
+    assert "                 6.0\n" in open(deck).read()
     r = sphdyna("run", deck, "--out", tmp_path / "o", "-p", "NX=10")
     assert r.returncode == 3, (r.returncode, r.stderr[-2000:])
     err = [l for l in r.stderr.splitlines() if l.startswith("sphdyna: error")]
     assert len(err) == 1 and "unstable" in err[0] and "TSSFAC" in err[0]
     assert "Traceback" not in r.stderr
-    states = read_pvd(tmp_path / "o" / "unstable.pvd")
+    states = read_pvd(tmp_path / "o" / "unstable_tssfac.pvd")
     assert len(states) >= 1
     for _, f in states:
         m = meshio.read(f)
