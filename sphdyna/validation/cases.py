@@ -18,7 +18,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import DATA_DIR, riemann
+from . import DATA_DIR, decks, riemann
+from .decks import f10
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 DECKS = os.path.join(ROOT, "decks")
@@ -136,21 +137,6 @@ def load_csv(name):
                 rows.append([float(v) for v in r])
     a = np.array(rows)
     return a[:, 0], a[:, 1], src
-
-
-def f10(*vals):
-    out = []
-    for v in vals:
-        if v is None or v == "":
-            out.append(" " * 10)
-        elif isinstance(v, (int, np.integer)):
-            out.append(f"{int(v):>10d}")
-        else:
-            s = f"{float(v):>10.5g}"
-            if len(s) > 10:
-                s = f"{float(v):>10.3e}"
-            out.append(s)
-    return "".join(out)
 
 
 # ------------------------------------------------------------------ Sod shock tube
@@ -386,32 +372,11 @@ TANK_RHO = 1000.0
 def tank_deck(nz=20, hopt=None, H=TANK_H, W=TANK_W, g=TANK_G, endtim=0.6, damping=40.0,
               c_factor=10.0):
     """A 2D water block H deep in a W wide tank with symmetry-plane walls, settled under
-    gravity with *DAMPING_GLOBAL (the set-up of tests/deckgen.py's tank_deck)."""
+    gravity with *DAMPING_GLOBAL: the tests' tank with one of the smoothing-length options."""
     cslh, hmin, hmax, deriv = h_option(hopt, "tank")
-    dx = H / nz
-    nx = int(round(W / dx))
-    c0 = c_factor * math.sqrt(g * H)
-    rho0 = TANK_RHO
-    lines = ["*KEYWORD", "*TITLE", "still water tank 2D, symmetry-plane walls",
-             "*CONTROL_TERMINATION", f10(endtim),
-             "*CONTROL_TIMESTEP", f10(None, 0.9),
-             "*CONTROL_SPH", f10(1, None, None, 2), f10(0, deriv),
-             "*CONTROL_BULK_VISCOSITY", f10(0.0, 0.02),
-             "*DATABASE_BINARY_D3PLOT", f10(endtim / 3.0),
-             "*PART", "water", f10(1, 1, 1, 1),
-             "*SECTION_SPH", f10(1, cslh, hmin, hmax),
-             "*MAT_NULL", f10(1, rho0, -1.0e9, 0.0),
-             "*EOS_MURNAGHAN", f10(1, 7.0, rho0 * c0 * c0 / 7.0),
-             "*DEFINE_SPH_MESH_BOX", f10(0.0, 0.0, 0.0, W, H, 1.0), f10(1, nx, nz, 1),
-             "*LOAD_BODY_Y", f10(1, g),
-             "*DEFINE_CURVE", f10(1), f"{0.0:>20.6e}{1.0:>20.6e}", f"{1e3:>20.6e}{1.0:>20.6e}",
-             "*DAMPING_GLOBAL", f10(0, damping),
-             "*BOUNDARY_SPH_SYMMETRY_PLANE",
-             f10(0.0, 0.0, 0.0, 1.0, 0.0, 0.0),
-             f10(W, 0.0, 0.0, W - 1.0, 0.0, 0.0),
-             f10(0.0, 0.0, 0.0, 0.0, 1.0, 0.0),
-             "*END"]
-    return "\n".join(lines) + "\n", dict(dx=dx, c0=c0, rho0=rho0, H=H, W=W, g=g, nx=nx)
+    return decks.tank_deck(dim=2, walls="symmetry", H=H, W=W, nz_per_h=nz, c_factor=c_factor,
+                           endtim=endtim, damping=damping, dt_out=endtim / 3.0, cslh=cslh,
+                           hmin=hmin, hmax=hmax, deriv=deriv, g=g, rho0=TANK_RHO)
 
 
 @dataclass

@@ -441,8 +441,7 @@ def write_page(path, sod, dam, tank, chart, timings, total):
     a("")
     a(f"A 2D water block H = {cases.TANK_H} m deep in a {cases.TANK_W} m tank, symmetry-plane "
       "walls, Murnaghan water with c0 = 10 √(gH), settled for 0.6 s under gravity with "
-      "`*DAMPING_GLOBAL` 40 (the set-up of `tests/deckgen.py`'s `tank_deck`, copied as "
-      "`cases.tank_deck`). Reference: hydrostatics p = ρ0 g (H_s − y), H_s the settled "
+      "`*DAMPING_GLOBAL` 40 (`sphdyna.validation.decks.tank_deck`, the tests' tank). Reference: hydrostatics p = ρ0 g (H_s − y), H_s the settled "
       f"surface (top row + dx/2; {fmt(tank_main.Hs, '.5f')} m). Error: RMS over all particles "
       "of p − ρ0 g (H_s − y), divided by ρ0 g H.")
     a("")
