@@ -74,16 +74,11 @@ def run(cfg, st, out_dir, stem, log: Log, end_time=None):
         states += 1
         for w in sim.starvation():
             log.warn(w)
-        dmin, d0 = sim.pairing()
+        dmin, d0, pairing = sim.pairing()
         log.info(f"state {states - 1}: t={sim.t:.6g} cycle {sim.cycle} dt={sim.dt:.3g} "
                  f"-> {name} (min pair distance {dmin:.3g}, initially {d0:.3g})")
-        if d0 > 0 and dmin < 0.2 * d0:
-            key = "pairing"
-            if key not in sim.warned_parts:
-                sim.warned_parts.add(key)
-                log.warn(f"particles are pairing: minimum pair distance {dmin:.3g} is below "
-                         f"0.2 x the initial {d0:.3g} (tensile/pairing instability; lower CSLH "
-                         "or use another SPHKERN)")
+        if pairing:
+            log.warn(pairing)
 
     try:
         glstat.write(sim.glstat())

@@ -62,11 +62,11 @@ def pressure_sound(kind, prm, rho, rho0, e):
         c5 = prm[5]
         c6 = prm[6]
         # LS-DYNA drops the quadratic terms in tension (our choice, docs/theory.md)
-        m2 = mu * mu if mu > 0.0 else 0.0
+        mup = mu if mu > 0.0 else 0.0
+        m2 = mup * mup
         ev = rho0 * e  # energy per unit reference volume
         p = c0 + c1 * mu + c2c * m2 + c3 * mu * mu * mu + (c4 + c5 * mu + c6 * m2) * ev
-        dpdmu = c1 + 2.0 * c2c * (mu if mu > 0.0 else 0.0) + 3.0 * c3 * mu * mu \
-            + (c5 + 2.0 * c6 * (mu if mu > 0.0 else 0.0)) * ev
+        dpdmu = c1 + 2.0 * c2c * mup + 3.0 * c3 * mu * mu + (c5 + 2.0 * c6 * mup) * ev
         dpde = (c4 + c5 * mu + c6 * m2) * rho0
         c2 = dpdmu / rho0 + dpde * p / (rho * rho)
     elif kind == GRUNEISEN:

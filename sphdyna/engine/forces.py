@@ -10,7 +10,7 @@ Formulas: docs/theory.md.
 import numpy as np
 from numba import njit, prange
 
-from .kernels import dwdr, dwdr_over_r, dwdr_over_r_cubic_ih
+from .kernels import dwdr_over_r, dwdr_over_r_cubic_ih
 
 
 @njit(cache=True, parallel=True, fastmath=True)
@@ -130,8 +130,7 @@ def strain_rate(n, start, nbr, x, v, mass, rho, h, active, supp, kern, out):
                 rs = supp * hij
                 if r2 >= rs * rs or r2 == 0.0 or not active[j]:
                     continue
-                r = np.sqrt(r2)
-                fr = dwdr(r, hij, dim, kern) / r
+                fr = dwdr_over_r(np.sqrt(r2), hij, dim, kern)
                 wj = mass[j] / rho[j] * fr
                 dvx = v[j, 0] - v[i, 0]
                 dvy = v[j, 1] - v[i, 1]

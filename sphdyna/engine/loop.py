@@ -44,11 +44,13 @@ class Simulation:
         self.divv = np.zeros(n)
         self.nnb = np.zeros(n, dtype=np.int64)
         self.active = np.ones(n, dtype=bool)
+        self.has_fixed = bool(st.fixed.any())
         self.rebuilds = 0
         # wall time per stage, for the benchmark's breakdown (perf_counter is ~50 ns)
         self.timers = {"grid": 0.0, "pairs": 0.0, "update": 0.0}
         self.since_sort = 0
         self.warned_parts: set[int] = set()
+        self.warned_pairing = False
         self.warnings: list[str] = []
         self.body = np.zeros(dim)
         self.body3 = np.zeros(3)
@@ -56,7 +58,7 @@ class Simulation:
         self._update_loads()
         self._rebuild()
         self._rates()
-        self.hmin_pair0 = monitor.min_pair_distance(n, self.x_all, self.nl.start, self.nl.nbr)
+        self.pair0 = monitor.min_pair_distance(n, self.x_all, self.nl.start, self.nl.nbr)
 
     # ---- neighbour list and ghosts -------------------------------------------------------
     def _rebuild(self):
@@ -172,8 +174,7 @@ class Simulation:
         cfg, st = self.cfg, self.st
         n = st.n
         t0 = time.perf_counter()
-        has_fixed = bool(st.fixed.any()) if not hasattr(self, "_has_fixed") else self._has_fixed
-        self._has_fixed = has_fixed
+        has_fixed = self.has_fixed
         integrate.predict(n, dt, st.x, st.v, self.v_half, self.acc, self.body, st.loaded,
                           self.damp, cfg.damping_scale, st.fixed, has_fixed, st.rho, self.drho,
                           st.e, self.de, cfg.with_energy, self.active)
@@ -264,8 +265,17 @@ class Simulation:
         return out
 
     def pairing(self):
+        """(minimum real pair distance, its initial value, a warning the first time it falls
+        below PAIRING x the initial value, else None)."""
         dmin = monitor.min_pair_distance(self.st.n, self.x_all, self.nl.start, self.nl.nbr)
-        return dmin, self.hmin_pair0
+        d0 = self.pair0
+        warning = None
+        if not self.warned_pairing and d0 > 0 and dmin < monitor.PAIRING * d0:
+            self.warned_pairing = True
+            warning = (f"particles are pairing: minimum pair distance {dmin:.3g} is below "
+                       f"{monitor.PAIRING:g} x the initial {d0:.3g} (tensile/pairing "
+                       "instability; lower CSLH or use another SPHKERN)")
+        return dmin, d0, warning
 
 
 @njit(cache=True, parallel=True)

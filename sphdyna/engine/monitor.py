@@ -9,6 +9,9 @@ from numba import njit, prange
 # and 57 in 3D).
 STARVED = {2: 5.0, 3: 12.0}
 
+# A real pair closer than this fraction of the initial minimum spacing means particles pair up
+PAIRING = 0.2
+
 
 def glstat_row(t, cycle, dt, st, nnb, body):
     n = st.n

@@ -15,7 +15,7 @@ from sphdyna.model import (EosGruneisen, EosIdealGas, EosLinearPolynomial, EosMu
 from . import eos as eosmod
 from .boundaries import RIGID, SYMMETRY
 from .kernels import SUPPORT
-from .smoothing import initial_h
+from .smoothing import H0Error, initial_h
 
 
 @dataclass
@@ -246,11 +246,10 @@ def build(scene, user_h=None) -> tuple[RunConfig, State]:
     mass = np.ascontiguousarray(pts.mass, dtype=np.float64)
     try:
         h0_part = initial_h(x, part_index, cslh, sphini)
-    except ValueError as exc:
-        q = pids[int(str(exc).split()[1].rstrip(":"))] if str(exc).startswith("part ") else None
-        sec = scene.sections[scene.parts[q].secid] if q is not None else None
-        raise _err(sec, "SECTION_SPH", "SPHINI",
-                   f"part {q}: cannot compute h0 ({str(exc).split(':', 1)[-1].strip()})") from None
+    except H0Error as exc:
+        pid = pids[exc.part]
+        raise _err(scene.sections[scene.parts[pid].secid], "SECTION_SPH", "SPHINI",
+                   f"part {pid}: cannot compute h0 ({exc.reason})") from None
     h0 = h0_part[part_index]
 
     eos_kind = np.array([r[0] for r in eos_rows], dtype=np.int64)
@@ -305,10 +304,7 @@ def build(scene, user_h=None) -> tuple[RunConfig, State]:
     fixed = np.zeros((n, dim), dtype=bool)
     spc_nid, spc_dof = scene.spc_arrays()
     if spc_nid.size:
-        order = np.argsort(pts.nid)
-        pos = np.searchsorted(pts.nid[order], spc_nid)
-        ok = (pos < n) & (pts.nid[order][np.minimum(pos, n - 1)] == spc_nid)
-        idx = order[pos[ok]]
+        idx, ok = _rows_of(pts.nid, spc_nid)
         fixed[idx] |= spc_dof[ok][:, :dim].astype(bool)
         v[fixed] = 0.0
 
@@ -397,6 +393,15 @@ def build(scene, user_h=None) -> tuple[RunConfig, State]:
     return cfg, st
 
 
+def _rows_of(nid, wanted):
+    """Particle rows of the node ids in ``wanted`` (those that are particles) and the mask
+    of ``wanted`` that they come from."""
+    order = np.argsort(nid)
+    pos = np.searchsorted(nid[order], wanted)
+    ok = (pos < nid.size) & (nid[order][np.minimum(pos, nid.size - 1)] == wanted)
+    return order[pos[ok]], ok
+
+
 def _curve(scene, lcid):
     if not lcid:
         return None
@@ -425,7 +430,5 @@ def _initial_velocities(scene, pts, v, dim):
         v[sel] = vel
     ivn = scene.initial_velocity_nodes
     if ivn.nid.size:
-        order = np.argsort(pts.nid)
-        pos = np.searchsorted(pts.nid[order], ivn.nid)
-        ok = (pos < pts.nid.size) & (pts.nid[order][np.minimum(pos, pts.nid.size - 1)] == ivn.nid)
-        v[order[pos[ok]]] = ivn.v[ok][:, :dim]
+        idx, ok = _rows_of(pts.nid, ivn.nid)
+        v[idx] = ivn.v[ok][:, :dim]

@@ -17,6 +17,15 @@ from .grid import nearest_same_part
 # --------------------------------------------------------------------------- h0
 
 
+class H0Error(ValueError):
+    """h0 cannot be computed for one part; ``part`` is its index in 0..P-1."""
+
+    def __init__(self, part, message):
+        super().__init__(f"part {part}: {message}")
+        self.part = part
+        self.reason = message
+
+
 def initial_h(x, part_index, cslh, sphini):
     """h0 per part: CSLH * max_i(nearest same-part distance), or SPHINI when > 0.
 
@@ -46,9 +55,9 @@ def initial_h(x, part_index, cslh, sphini):
             if dsml[q] == -np.inf:
                 continue  # empty part
             if not np.isfinite(dsml[q]):
-                raise ValueError(f"part {q}: a single particle has no nearest neighbour; set SPHINI")
+                raise H0Error(int(q), "a single particle has no nearest neighbour; set SPHINI")
             if dsml[q] <= 0.0:
-                raise ValueError(f"part {q}: coincident particles give h0 = 0; set SPHINI")
+                raise H0Error(int(q), "coincident particles give h0 = 0; set SPHINI")
             h0[q] = cslh[q] * dsml[q]
     return h0
 
