@@ -67,11 +67,32 @@ def refresh_ghosts(n, src, R, t, x, v, rho, p, c, h, mass, visc, pid, active):
         active[i] = active[s]
 
 
+@njit(cache=True, inline="always")
+def _wall_velocity(vel, i, nrm, f, dim):
+    """Take the inward normal speed off vel[i]; FRIC then takes tangential speed off."""
+    vn = 0.0
+    for a in range(dim):
+        vn += vel[i, a] * nrm[a]
+    if vn >= 0.0:
+        return
+    for a in range(dim):
+        vel[i, a] -= vn * nrm[a]
+    if f > 0.0:
+        vt2 = 0.0
+        for a in range(dim):
+            vt2 += vel[i, a] * vel[i, a]
+        vt = np.sqrt(vt2)
+        if vt > 0.0:
+            keep = 0.0 if f >= 1.0 else max(0.0, 1.0 - f * (-vn) / vt)
+            for a in range(dim):
+                vel[i, a] *= keep
+
+
 @njit(cache=True, parallel=True)
-def enforce_planes(n, x, v, member, plane_p, plane_n, plane_fric):
-    """No particle ends a step behind a plane: it is put back on the plane and loses its
-    inward normal speed; FRIC (rigid walls) then takes tangential speed off as Coulomb
-    friction (FRIC = 1: sticks)."""
+def enforce_planes(n, x, v, v_half, member, plane_p, plane_n, plane_fric):
+    """No particle ends a step behind a plane: it is put back on the plane, and both its
+    velocity and the leapfrog's half-step velocity lose their inward normal speed; FRIC
+    (rigid walls) then takes tangential speed off as Coulomb friction (FRIC = 1: sticks)."""
     dim = x.shape[1]
     nplanes = plane_p.shape[0]
     for i in prange(n):
@@ -79,24 +100,11 @@ def enforce_planes(n, x, v, member, plane_p, plane_n, plane_fric):
             if not (member[i] >> k) & 1:
                 continue
             d = 0.0
-            vn = 0.0
             for a in range(dim):
                 d += (x[i, a] - plane_p[k, a]) * plane_n[k, a]
-                vn += v[i, a] * plane_n[k, a]
             if d >= 0.0:
                 continue
             for a in range(dim):
                 x[i, a] -= d * plane_n[k, a]
-            if vn < 0.0:
-                for a in range(dim):
-                    v[i, a] -= vn * plane_n[k, a]
-                f = plane_fric[k]
-                if f > 0.0:
-                    vt2 = 0.0
-                    for a in range(dim):
-                        vt2 += v[i, a] * v[i, a]
-                    vt = np.sqrt(vt2)
-                    if vt > 0.0:
-                        keep = 0.0 if f >= 1.0 else max(0.0, 1.0 - f * (-vn) / vt)
-                        for a in range(dim):
-                            v[i, a] *= keep
+            _wall_velocity(v, i, plane_n[k], plane_fric[k], dim)
+            _wall_velocity(v_half, i, plane_n[k], plane_fric[k], dim)

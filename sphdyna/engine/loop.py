@@ -179,10 +179,8 @@ class Simulation:
                           self.damp, cfg.damping_scale, st.fixed, has_fixed, st.rho, self.drho,
                           st.e, self.de, cfg.with_energy, self.active)
         if cfg.plane_p.shape[0]:
-            boundaries.enforce_planes(n, st.x, st.v, st.member, cfg.plane_p, cfg.plane_n,
-                                      cfg.plane_fric)
-            boundaries.enforce_planes(n, st.x, self.v_half, st.member, cfg.plane_p, cfg.plane_n,
-                                      cfg.plane_fric)
+            boundaries.enforce_planes(n, st.x, st.v, self.v_half, st.member, cfg.plane_p,
+                                      cfg.plane_n, cfg.plane_fric)
         if cfg.user_h is not None:
             user = cfg.user_parts[st.part]
             smoothing.update_h(st.h, self.divv, dt, cfg.dim, cfg.deriv, st.hmin, st.hmax,
