@@ -7,7 +7,6 @@ step, and the ratio of the whole step to the bare pair loop over the same neighb
 from __future__ import annotations
 
 import os
-import sys
 import tempfile
 import time
 

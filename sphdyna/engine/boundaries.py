@@ -18,7 +18,7 @@ def make_ghosts(x, member, plane_p, plane_n, reach):
     """Ghost sources and affine maps for real particles x[n, dim].
 
     member[n] holds bit k set when particle i is tracked by plane k. Returns (src int64[G],
-    R float64[G, dim, dim], t float64[G, dim]).
+    R float64[G, dim, dim], t float64[G, dim], ghost positions float64[G, dim]).
     """
     n, dim = x.shape
     src = np.arange(n, dtype=np.int64)
@@ -39,7 +39,8 @@ def make_ghosts(x, member, plane_p, plane_n, reach):
         R = np.concatenate([R, np.einsum("ab,gbc->gac", Rk, R[sel])])
         t = np.concatenate([t, t[sel] @ Rk.T + tk])
         memb = np.concatenate([memb, memb[sel]])
-    return src[n:], np.ascontiguousarray(R[n:]), np.ascontiguousarray(t[n:])
+    return (src[n:], np.ascontiguousarray(R[n:]), np.ascontiguousarray(t[n:]),
+            np.ascontiguousarray(pos[n:]))
 
 
 @njit(cache=True, parallel=True)

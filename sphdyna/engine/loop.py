@@ -70,9 +70,8 @@ class Simulation:
         reach = cfg.supp * float(st.h.max()) if n else 0.0
         self.skin = self.skin_frac * reach
         if cfg.plane_p.shape[0]:
-            g_src, g_R, g_t = boundaries.make_ghosts(st.x, st.member, cfg.plane_p, cfg.plane_n,
-                                                     reach + self.skin)
-            xg = np.einsum("gab,gb->ga", g_R, st.x[g_src]) + g_t
+            g_src, g_R, g_t, xg = boundaries.make_ghosts(st.x, st.member, cfg.plane_p,
+                                                         cfg.plane_n, reach + self.skin)
         else:
             g_src = np.zeros(0, dtype=np.int64)
             g_R = np.zeros((0, cfg.dim, cfg.dim))
