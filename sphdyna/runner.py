@@ -74,11 +74,12 @@ def run(cfg, st, out_dir, stem, log: Log, end_time=None):
         states += 1
         for w in sim.starvation():
             log.warn(w)
-        dmin, d0, pairing = sim.pairing()
+        dmin, d0, paired, warnings = sim.pairing()
         log.info(f"state {states - 1}: t={sim.t:.6g} cycle {sim.cycle} dt={sim.dt:.3g} "
-                 f"-> {name} (min pair distance {dmin:.3g}, initially {d0:.3g})")
-        if pairing:
-            log.warn(pairing)
+                 f"-> {name} (min pair distance {dmin:.3g}, initially {d0:.3g}; "
+                 f"paired {100 * paired:.1f} %)")
+        for w in warnings:
+            log.warn(w)
 
     try:
         glstat.write(sim.glstat())

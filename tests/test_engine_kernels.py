@@ -169,3 +169,12 @@ def test_dwdr_over_r_limit_at_origin(kern, dim):
     near = K.dwdr_over_r(1e-7 * h, h, dim, kern)
     assert at0 == pytest.approx(near, rel=1e-6)
     assert at0 < 0
+
+
+@pytest.mark.parametrize("kern", [0, 1, 2, 3])
+def test_q_peak_is_where_the_gradient_peaks(kern):
+    """Q_PEAK (the wall pairs' gradient floor) against a dense scan of |dW/dr|."""
+    s = K.SUPPORT[kern]
+    q = np.linspace(1e-9, s, 30001)
+    g = np.array([K.dwdr_over_r(v, 1.0, 2, kern) * v for v in q])
+    assert K.Q_PEAK[kern] == pytest.approx(q[np.argmin(g)], abs=s / 30000)

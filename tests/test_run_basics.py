@@ -15,7 +15,7 @@ from deckgen import f10
 HERE = os.path.dirname(__file__)
 ROOT = os.path.dirname(HERE)
 NAMES = ["h", "density", "pressure", "velocity", "displacement", "acceleration", "mass",
-         "part_id", "internal_energy", "neighbours", "div_v", "strain_rate"]
+         "part_id", "internal_energy", "neighbours", "div_v", "strain_rate", "nearest_distance"]
 
 
 def sphdyna(*args, cwd=None):
@@ -226,3 +226,18 @@ def test_blow_up_stops_cleanly_and_keeps_written_states(tmp_path):
         m = meshio.read(f)
         assert np.all(np.isfinite(m.point_data["velocity"]))
     assert not list((tmp_path / "o").glob("*.part"))
+
+
+@pytest.mark.slow
+def test_dam_break_leaves_no_layer_on_the_floor(tmp_path):
+    """A surge driven onto a symmetry plane must not leave particles lying on it: without the
+    wall pairs' gradient floor, 26 of 800 particles of this run ended within 0.05 dx of the
+    floor (their ghosts sit on them and push nothing), the fluid riding on them."""
+    r = sphdyna("run", os.path.join(ROOT, "decks", "dam_break_2d.k"), "--out", tmp_path,
+                "-p", "NX=20", "--end-time", "0.3")
+    assert r.returncode == 0, r.stderr
+    _, last = read_pvd(tmp_path / "dam_break_2d.pvd")[-1]
+    y = meshio.read(last).points[:, 1]
+    dx = 0.146 / 20
+    assert np.sum(y < 0.05 * dx) <= 2
+    assert y.min() >= 0.0

@@ -16,7 +16,7 @@ from .kernels import dwdr_over_r, dwdr_over_r_cubic_ih
 @njit(cache=True, parallel=True, fastmath=True)
 def pair_pass(n, start, nbr, x, v, mass, rho, p, c, h, visc, pid, active, supp, kern,
               alpha, beta, with_av, with_visc, with_energy, cross_parts,
-              delta, diffuse, rho0, c0sq, body,
+              delta, diffuse, rho0, c0sq, body, qpk,
               acc, drho, de, divv, nnb):
     dim = x.shape[1]
     for i in prange(n):
@@ -57,7 +57,14 @@ def pair_pass(n, start, nbr, x, v, mass, rho, p, c, h, visc, pid, active, supp, 
                 cnt += 1
                 r = np.sqrt(r2)
                 # grad_i W = fr * (x_i - x_j); the default cubic spline takes the inlined path
-                if kern == 0:
+                if j >= n and r < qpk * hij:
+                    # a mirror ghost nearer than the gradient's peak pushes with the peak's
+                    # strength (Thomas & Couchman 1992 for wall pairs only): the true
+                    # gradient fades to zero as a particle reaches its wall, and particles
+                    # driven onto the plane would stay there as a layer the fluid rides on
+                    rp = qpk * hij
+                    fr = dwdr_over_r(rp, hij, dim, kern) * rp / r
+                elif kern == 0:
                     fr = dwdr_over_r_cubic_ih(r, 1.0 / hij, dim)
                 else:
                     fr = dwdr_over_r(r, hij, dim, kern)

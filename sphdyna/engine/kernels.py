@@ -40,6 +40,13 @@ QUARTIC = 3
 SUPPORT = {CUBIC: 2.0, QUINTIC: 3.0, QUADRATIC: 2.0, QUARTIC: 2.5}
 SUPPORTS = np.array([2.0, 3.0, 2.0, 2.5])
 
+#: q = r/h where |dW/dr| peaks, indexed by SPHKERN: nearer than that the repulsion of two
+#: particles under pressure weakens as they approach (the root of the pairing instability).
+#: Cubic: 2/3; quintic: the root of f'' = 20(3-q)^3 - 120(2-q)^3 + 300(1-q)^3 in (0.5, 1);
+#: quadratic: 0 (its gradient is largest at r = 0); quartic M5: (1.5 sqrt5 - 2.5)/(sqrt5 - 1).
+Q_PEAK = np.array([2.0 / 3.0, 0.7592984807384504, 0.0,
+                   (1.5 * math.sqrt(5.0) - 2.5) / (math.sqrt(5.0) - 1.0)])
+
 # sigma_d per kernel (row) and dimension (column 0 unused, 1..3)
 _SIGMA = np.array(
     [

@@ -12,7 +12,7 @@ import time
 
 import numpy as np
 
-from . import boundaries, forces, grid, integrate, monitor, smoothing
+from . import boundaries, forces, grid, integrate, kernels, monitor, smoothing
 from .eos import update_pressure
 from .errors import RunError
 from numba import njit, prange
@@ -50,15 +50,18 @@ class Simulation:
         self.timers = {"grid": 0.0, "pairs": 0.0, "update": 0.0}
         self.since_sort = 0
         self.warned_parts: set[int] = set()
-        self.warned_pairing = False
+        self.warned_pairing: set[int] = set()
         self.warnings: list[str] = []
         self.body = np.zeros(dim)
         self.body3 = np.zeros(3)
+        self.q_peak = float(kernels.Q_PEAK[cfg.kern])
         self._update_windows(force=True)
         self._update_loads()
         self._rebuild()
         self._rates()
-        self.pair0 = monitor.min_pair_distance(n, self.x_all, self.nl.start, self.nl.nbr)
+        nn = monitor.nearest_distance(n, self.x_all, self.nl.start, self.nl.nbr)
+        self.pair0 = float(nn.min()) if n else np.inf
+        self._nearest_at = (-1, None)
 
     # ---- neighbour list and ghosts -------------------------------------------------------
     def _rebuild(self):
@@ -152,6 +155,7 @@ class Simulation:
                          self.pid_all, self.active_all, cfg.supp, cfg.kern, cfg.alpha, cfg.beta,
                          cfg.with_av, cfg.with_visc, cfg.with_energy, cfg.cross_parts,
                          cfg.delta, st.diffuse, st.rho0, st.c0sq, self.body3,
+                         self.q_peak,
                          self.acc, self.drho, self.de, self.divv, self.nnb)
         self.timers["pairs"] += time.perf_counter() - t0
 
@@ -225,6 +229,13 @@ class Simulation:
                            "*CONTROL_TIMESTEP (now {:.3g})".format(cfg.tssfac))
 
     # ---- output --------------------------------------------------------------------------
+    def _nearest(self):
+        """Nearest real-neighbour distances, computed once per cycle (output times only)."""
+        if self._nearest_at[0] != self.cycle:
+            self._nearest_at = (self.cycle, monitor.nearest_distance(
+                self.st.n, self.x_all, self.nl.start, self.nl.nbr))
+        return self._nearest_at[1]
+
     def point_data(self):
         cfg, st = self.cfg, self.st
         n = st.n
@@ -238,6 +249,8 @@ class Simulation:
             "mass": st.mass.copy(), "part_id": st.pid.copy(), "internal_energy": st.e.copy(),
             "neighbours": self.nnb.copy(), "div_v": self.divv.copy(), "strain_rate": sr,
             "node_id": st.nid.copy(),
+            # NaN where a particle has no neighbour at all
+            "nearest_distance": np.where(np.isfinite(nn := self._nearest()), nn, np.nan),
         }
 
     def glstat(self):
@@ -262,17 +275,25 @@ class Simulation:
         return out
 
     def pairing(self):
-        """(minimum real pair distance, its initial value, a warning the first time it falls
-        below PAIRING x the initial value, else None)."""
-        dmin = monitor.min_pair_distance(self.st.n, self.x_all, self.nl.start, self.nl.nbr)
-        d0 = self.pair0
-        warning = None
-        if not self.warned_pairing and d0 > 0 and dmin < monitor.PAIRING * d0:
-            self.warned_pairing = True
-            warning = (f"particles are pairing: minimum pair distance {dmin:.3g} is below "
-                       f"{monitor.PAIRING:g} x the initial {d0:.3g} (tensile/pairing "
-                       "instability; lower CSLH or use another SPHKERN)")
-        return dmin, d0, warning
+        """(minimum real pair distance, its initial value, the largest paired fraction of a
+        part, one warning per part the first time more than PAIRED_FRACTION of it pairs)."""
+        cfg, st = self.cfg, self.st
+        nn = self._nearest()
+        dmin = float(nn.min()) if st.n else np.inf
+        frac, _ = monitor.paired_fraction(nn, st.mass, st.rho, st.part, len(cfg.parts), cfg.dim)
+        out = []
+        for k, part in enumerate(cfg.parts):
+            if part.pid in self.warned_pairing or frac[k] <= monitor.PAIRED_FRACTION:
+                continue
+            self.warned_pairing.add(part.pid)
+            out.append(
+                f"part {part.pid} is pairing: {100 * frac[k]:.1f} % of its particles have a "
+                f"neighbour closer than {monitor.PAIRED:g} x their spacing (m/rho)^(1/{cfg.dim}) "
+                f"(minimum pair distance {dmin:.3g}, initially {self.pair0:.3g}). This is the "
+                f"pairing (tensile) instability of the kernel at large h: lower CSLH (now "
+                f"{part.cslh:g}; the cubic spline keeps a lattice up to about 1.2) or use the "
+                "quintic kernel (SPHKERN = 1 in *SECTION_SPH, CSLH about 1.0)")
+        return dmin, self.pair0, float(frac.max()) if frac.size else 0.0, out
 
 
 @njit(cache=True, parallel=True)

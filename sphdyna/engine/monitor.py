@@ -9,8 +9,14 @@ from numba import njit, prange
 # and 57 in 3D).
 STARVED = {2: 5.0, 3: 12.0}
 
-# A real pair closer than this fraction of the initial minimum spacing means particles pair up
-PAIRING = 0.2
+# Pairing: a particle is paired when its nearest real neighbour is closer than PAIRED x its
+# own spacing (m/rho)^(1/d); a part is warned about when more than PAIRED_FRACTION of it is.
+# Its own spacing, not the initial one: gas compressed 2:1 by a shock halves its spacing
+# along the flow without pairing (nearest / own spacing = 0.71), while pairs fall to ~0.1.
+# A few particles meeting at a splash or a corner are no instability, so one close pair
+# alone does not warn.
+PAIRED = 0.4
+PAIRED_FRACTION = 0.02
 
 
 def glstat_row(t, cycle, dt, st, nnb, body):
@@ -43,11 +49,13 @@ def part_neighbours(st, nnb, nparts):
 
 
 @njit(cache=True, parallel=True)
-def min_pair_distance(n, x, start, nbr):
-    """Smallest distance between listed real pairs (the pairing-instability diagnostic)."""
+def nearest_distance(n, x, start, nbr):
+    """Each real particle's distance to its nearest listed real neighbour (inf when it has
+    none): the pairing-instability diagnostic."""
     dim = x.shape[1]
-    best = np.inf
+    out = np.empty(n)
     for i in prange(n):
+        best = np.inf
         for k in range(start[i], start[i + 1]):
             j = nbr[k]
             if j >= n:  # a ghost can sit on its source (a particle on a wall)
@@ -57,4 +65,14 @@ def min_pair_distance(n, x, start, nbr):
                 d = x[i, a] - x[j, a]
                 d2 += d * d
             best = min(best, d2)
-    return np.sqrt(best)
+        out[i] = np.sqrt(best)
+    return out
+
+
+def paired_fraction(nn, mass, rho, part, nparts, dim):
+    """Per part index: the fraction of its particles whose nearest neighbour is closer than
+    PAIRED x their own spacing (m/rho)^(1/d), and that per-particle mask."""
+    close = nn < PAIRED * (mass / rho) ** (1.0 / dim)
+    cnt = np.bincount(part, minlength=nparts)
+    frac = np.bincount(part, weights=close.astype(np.float64), minlength=nparts)
+    return frac / np.maximum(cnt, 1), close

@@ -75,12 +75,13 @@ def render_frames(pvd_path, out_gif, glyph_scale=0.3, scalar="pressure", clim=No
 
     glyph_scale: sphere diameter = glyph_scale x h (0.3: LS-PrePost's default; 1.0: raw h).
     scalar: the point data that colours the spheres (one colour scale for all frames: ``clim``
-        or the range over the frames drawn).
+        or the 0.5-99.5 percentile range over the frames drawn).
     min_px: particles are also drawn as points of this many pixels (hidden inside any sphere
         larger than that), so a particle whose sphere is sub-pixel (tiny h) stays visible;
         0 switches the points off.
-    bounds: (xmin, xmax, ymin, ymax, zmin, zmax) of the container outline drawn around the
-        particles; default the first state's particle extent padded by half a spacing.
+    bounds: (xmin, xmax, ymin, ymax, zmin, zmax) of the outline drawn around the particles;
+        default the extent of the particles over all frames drawn, padded by half a spacing,
+        with room above the first state's top.
     still: also write the last frame drawn to this PNG path.
     Returns the times of the frames drawn.
     """
@@ -95,29 +96,35 @@ def render_frames(pvd_path, out_gif, glyph_scale=0.3, scalar="pressure", clim=No
         series.append(read_pvd(pvd_path)[-1])  # always end on the final state
     meshes = [(t, meshio.read(f)) for t, f in series]
     if clim is None:
-        lo = min(float(_scalar(m, scalar).min()) for _, m in meshes)
-        hi = max(float(_scalar(m, scalar).max()) for _, m in meshes)
-        clim = (lo, hi if hi > lo else lo + 1.0)
+        # the 0.5-99.5 percentiles over all frames: a few impact spikes would otherwise
+        # squeeze every other particle into one colour
+        vals = np.concatenate([_scalar(m, scalar) for _, m in meshes])
+        vals = vals[np.isfinite(vals)]
+        lo, hi = (np.percentile(vals, [0.5, 99.5]) if vals.size else (0.0, 1.0))
+        clim = (float(lo), float(hi) if hi > lo else float(lo) + 1.0)
     pts0 = np.asarray(meshes[0][1].points, dtype=float)
     two_d = _is_2d(pts0)
     if bounds is None:
-        lo, hi = pts0.min(axis=0), pts0.max(axis=0)
-        span = hi - lo
+        # every frame's particles fit: a dam break spreads far beyond its first state
+        lo = np.min([m.points.min(axis=0) for _, m in meshes], axis=0).astype(float)
+        hi = np.max([m.points.max(axis=0) for _, m in meshes], axis=0).astype(float)
+        span0 = pts0.max(axis=0) - pts0.min(axis=0)
         n = max(len(pts0), 1)
         # half a lattice spacing: the particles are cell centres of their mesh box
         dim = 2 if two_d else 3
-        vol = np.prod(np.where(span[:dim] > 0, span[:dim], 1.0))
+        vol = np.prod(np.where(span0[:dim] > 0, span0[:dim], 1.0))
         pad = 0.5 * (vol / n) ** (1.0 / dim)
         lo, hi = lo - pad, hi + pad
         up = 1 if two_d else 2
-        hi[up] = lo[up] + 1.25 * (hi[up] - lo[up])  # open top, room for splashes
+        top0 = pts0[:, up].max() + pad
+        hi[up] = max(hi[up], lo[up] + 1.25 * (top0 - lo[up]))  # open top, room for splashes
         if two_d:
             lo[2] = hi[2] = pts0[0, 2]
         bounds = (lo[0], hi[0], lo[1], hi[1], lo[2], hi[2])
     sphere = pv.Sphere(radius=0.5, theta_resolution=sphere_resolution,
                        phi_resolution=sphere_resolution)  # diameter 1, scaled per particle
     if zoom is None:
-        zoom = 1.3 if two_d else 1.0
+        zoom = 1.0
     unit = UNITS.get(scalar, "")
     bar_title = f"{scalar} [{unit}]" if unit else scalar
     label = title or os.path.splitext(os.path.basename(pvd_path))[0]

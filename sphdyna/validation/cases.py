@@ -36,6 +36,8 @@ H_OPTIONS = {
     "CSLH=1.2": (1.2, 0.2, 2.0, 0),
     "CSLH=1.3": (1.3, 0.2, 2.0, 0),
     "CSLH=1.5": (1.5, 0.2, 2.0, 0),
+    # beyond the list: the cubic spline's pairing regime, where accuracy falls
+    "CSLH=2.0": (2.0, 0.2, 2.0, 0),
 }
 DEFAULT_CSLH = {"sod": 1.2, "dam": 1.3, "tank": 1.3}
 
@@ -70,6 +72,9 @@ class RunResult:
     states: list = field(default_factory=list)   # [(t, path)]
     engine_wall: float = math.nan
     cycles: int = 0
+    paired: float = math.nan        # % of particles paired at the last state (the log's figure)
+    min_pair: float = math.nan      # the last state's minimum pair distance / the initial one
+    pairing_warned: bool = False
 
 
 def run_deck(deck, out_dir, params=None, end_time=None, timeout=900):
@@ -102,6 +107,14 @@ def run_deck(deck, out_dir, params=None, end_time=None, timeout=900):
         m = re.match(r"done: t=\S+, (\d+) cycles", ln)
         if m:
             res.cycles = int(m.group(1))
+        m = re.match(r"state \d+: .*min pair distance (\S+), initially (\S+); "
+                     r"paired ([0-9.]+) %\)", ln)
+        if m:
+            d, d0 = float(m.group(1)), float(m.group(2))
+            res.min_pair = d / d0 if d0 > 0 else math.nan
+            res.paired = float(m.group(3))
+        if ln.startswith("warning:") and " is pairing: " in ln:
+            res.pairing_warned = True
     pvd = os.path.join(out_dir, stem + ".pvd")
     if os.path.exists(pvd):
         res.states = read_pvd(pvd)

@@ -68,19 +68,23 @@ def riemann_table():
 
 
 def sod_cases(out):
+    """decks/sod_2d.k as written (a sharp jump) at NXL = SOD_NX and over the h options, and
+    once with the jump spread over a few columns, for comparison."""
     say("Sod shock tube ...")
-    sharp = cases.run_sod(os.path.join(out, "sod_sharp"), nxl=SOD_NX_OPT)
-    say(f"  decks/sod_2d.k as written (sharp jump): ok={sharp.run.ok} {sharp.run.message}")
-    main = cases.run_sod(os.path.join(out, f"sod_{SOD_NX}"), nxl=SOD_NX, smoothed=cases.SOD_SMOOTH)
-    say(f"  smoothed start NXL={SOD_NX}: L1 rho {fmt(main.l1_rho)} ({main.run.wall:.1f} s)")
+    main = cases.run_sod(os.path.join(out, f"sod_{SOD_NX}"), nxl=SOD_NX)
+    say(f"  decks/sod_2d.k NXL={SOD_NX}: L1 rho {fmt(main.l1_rho)} ({main.run.wall:.1f} s) "
+        f"{main.run.message}")
+    smooth = cases.run_sod(os.path.join(out, f"sod_{SOD_NX}_smoothed"), nxl=SOD_NX,
+                           smoothed=cases.SOD_SMOOTH)
+    say(f"  smoothed start NXL={SOD_NX}: L1 rho {fmt(smooth.l1_rho)} ({smooth.run.wall:.1f} s)")
     opts = {}
     for name in cases.distinct_options("sod"):
         r = cases.run_sod(os.path.join(out, f"sod_{SOD_NX_OPT}_{_tag(name)}"), nxl=SOD_NX_OPT,
-                          hopt=name, smoothed=cases.SOD_SMOOTH)
+                          hopt=name)
         opts[name] = r
         say(f"  {name:10s} NXL={SOD_NX_OPT}: L1 rho {fmt(r.l1_rho)} ({r.run.wall:.1f} s) "
             f"{r.run.message if not r.run.ok else ''}")
-    return sharp, main, opts
+    return main, smooth, opts
 
 
 def dam_cases(out):
@@ -118,6 +122,70 @@ def tank_cases(out):
         say(f"  {name:10s} NZ={TANK_NZ_OPT}: RMS {pct(r.rms)} ({r.run.wall:.1f} s) "
             f"{r.run.message if not r.run.ok else ''}")
     return main, opts
+
+
+PAIRING_RUNS = (("cubic spline, CSLH 1.5 (the deck)", ()),
+                ("cubic spline, CSLH 1.2", ("CSLH=1.2",)),
+                ("quintic spline, CSLH 1.0", ("KERN=1", "CSLH=1.0")))
+
+
+def stability_cases(out):
+    """The three decks that provoke a failure, each run as shipped (and the pairing deck's
+    two stable twins): what the run reports, measured."""
+    say("stability ...")
+    res = {}
+    d = os.path.join(out, "stability")
+    r = cases.run_deck(os.path.join(cases.DECKS, "container_small_h_2d.k"),
+                       os.path.join(d, "small_h_2d"))
+    res["starved"] = r
+    say(f"  container_small_h_2d.k: ok={r.ok} {r.message[:120]}")
+    r = cases.run_deck(os.path.join(cases.DECKS, "unstable_tssfac.k"), os.path.join(d, "tssfac"))
+    readable = 0
+    for _, path in r.states:
+        _, pd = cases.read_state(path)
+        readable += int(np.all(np.isfinite(pd["velocity"])))
+    res["blowup"] = (r, readable)
+    say(f"  unstable_tssfac.k: ok={r.ok} {r.message[:120]}; {readable} readable states")
+    pairs = []
+    for k, (label, params) in enumerate(PAIRING_RUNS):
+        r = cases.run_deck(os.path.join(cases.DECKS, "pairing_cubic_2d.k"),
+                           os.path.join(d, f"pairing_{k}"),
+                           params=dict(p.split("=") for p in params))
+        pts, pd = cases.read_state(r.states[-1][1]) if r.states else (None, None)
+        rms = math.nan
+        if pts is not None:
+            y, p = pts[:, 1], pd["pressure"]
+            dx = cases.TANK_H / 20
+            Hs = float(y[y > y.max() - 0.5 * dx].mean() + 0.5 * dx)
+            scale = cases.TANK_RHO * cases.TANK_G * cases.TANK_H
+            rms = float(np.sqrt(np.mean((p - cases.TANK_RHO * cases.TANK_G * (Hs - y)) ** 2))
+                        / scale)
+        pairs.append(dict(label=label, params=params, run=r, rms=rms, points=pts, data=pd))
+        say(f"  pairing_cubic_2d.k {' '.join(params)}: paired {r.paired} %, RMS p "
+            f"{pct(rms)}, warned {r.pairing_warned}")
+    res["pairing"] = pairs
+    return res
+
+
+def plot_pairing(pairs, path):
+    plt = _plt()
+    fig, axs = plt.subplots(1, len(pairs), figsize=(4.6 * len(pairs), 3.2), sharey=True)
+    dx = cases.TANK_H / 20
+    for ax, r in zip(axs, pairs):
+        if r["points"] is None:
+            continue
+        x = r["points"]
+        sc = ax.scatter(x[:, 0], x[:, 1], s=3, c=r["data"]["nearest_distance"] / dx,
+                        cmap="magma", vmin=0.0, vmax=1.1)
+        ax.set_aspect("equal")
+        ax.set_title(f"{r['label']}\npaired {r['run'].paired:.1f} %, pressure RMS "
+                     f"{pct(r['rms'])} of ρgH", fontsize=9)
+        ax.set_xlabel("x [m]")
+    axs[0].set_ylabel("y [m]")
+    fig.colorbar(sc, ax=list(axs), label="nearest neighbour / initial spacing", shrink=0.8)
+    fig.suptitle("decks/pairing_cubic_2d.k at t = 1 s", fontsize=10)
+    fig.savefig(path, dpi=110, bbox_inches="tight")
+    plt.close(fig)
 
 
 def _tag(name):
@@ -213,7 +281,7 @@ def chart_sweep(out):
             for name in cases.distinct_options(case):
                 d = os.path.join(out, "chart", f"{case}_{nres}_{_tag(name)}")
                 if case == "sod":
-                    r = cases.run_sod(d, nxl=nres, hopt=name, smoothed=cases.SOD_SMOOTH)
+                    r = cases.run_sod(d, nxl=nres, hopt=name)
                     err = r.l1_rho
                 elif case == "dam":
                     r = cases.run_dam(d, nx=nres, hopt=name)
@@ -223,7 +291,8 @@ def chart_sweep(out):
                     err = r.rms
                 rows.append(dict(case=case, resolution=nres, option=name, metric=metric,
                                  error=err, wall_s=r.run.wall, engine_s=r.run.engine_wall,
-                                 cycles=r.run.cycles, particles=r.n, ok=int(r.run.ok)))
+                                 cycles=r.run.cycles, particles=r.n, ok=int(r.run.ok),
+                                 paired=r.run.paired, pairing=int(r.run.pairing_warned)))
                 say(f"  chart {case} {nres} {name}: error {fmt(err)} in {r.run.wall:.1f} s")
     os.makedirs(IMG, exist_ok=True)
     with open(CHART_CSV, "w", newline="") as fh:
@@ -241,10 +310,10 @@ def read_chart():
     with open(CHART_CSV) as fh:
         rows = list(csv.DictReader(ln for ln in fh if not ln.startswith("#")))
     for r in rows:
-        for k in ("error", "wall_s", "engine_s"):
-            r[k] = float(r[k])
-        for k in ("resolution", "cycles", "particles", "ok"):
-            r[k] = int(float(r[k]))
+        for k in ("error", "wall_s", "engine_s", "paired"):
+            r[k] = float(r.get(k, "nan") or "nan")
+        for k in ("resolution", "cycles", "particles", "ok", "pairing"):
+            r[k] = int(float(r.get(k, 0) or 0))
     return rows
 
 
@@ -271,6 +340,10 @@ def plot_chart(rows, case, title, path):
         pts = sorted((r for r in sub if r["option"] == name), key=lambda r: r["resolution"])
         ax.loglog([r["engine_s"] for r in pts], [r["error"] for r in pts], "-" + markers[k % 8],
                   mfc="none", label=name)
+    warned = [r for r in sub if r["pairing"]]
+    if warned:
+        ax.loglog([r["engine_s"] for r in warned], [r["error"] for r in warned], "x",
+                  color="tab:red", ms=9, mew=1.5, label="run warned of pairing")
     front = pareto(sub)
     ax.loglog([r["engine_s"] for r in front], [r["error"] for r in front], "k:", lw=1.5,
               label="Pareto front")
@@ -298,8 +371,38 @@ def plot_chart(rows, case, title, path):
 # ------------------------------------------------------------------ the page
 
 
-def write_page(path, sod, dam, tank, chart, timings, total):
-    sharp, sod_main, sod_opts = sod
+def plateau(res, lo_pad=0.02, hi_pad=0.02):
+    """Mean (rho, u, p) of the SPH particles between the rarefaction tail and the contact,
+    and the exact values there."""
+    s = riemann.solve(riemann.SOD_LEFT, riemann.SOD_RIGHT, 1.4)
+    pos = s.positions(res.t, 0.5)
+    sel = (res.x > pos["left_tail"] + lo_pad) & (res.x < pos["contact"] - hi_pad)
+    return ((float(res.rho[sel].mean()), float(res.u[sel].mean()), float(res.p[sel].mean())),
+            (s.rho_l, s.u, s.p))
+
+
+def hopt_paired(r):
+    """The h-option tables' pairing column: the final paired % and whether the run warned."""
+    if r.paired != r.paired:
+        return "n/a"
+    return f"{r.paired:.1f} %" + (" (warned)" if r.pairing_warned else "")
+
+
+def _cslh2_vs_deck(chart):
+    out = []
+    for case, res in (("sod", SOD_NX_CHART[1]), ("dam", DAM_NX_CHART[1]),
+                      ("tank", TANK_NZ_CHART[1])):
+        pick = {r["option"]: r for r in chart if r["case"] == case and r["resolution"] == res
+                and r["ok"]}
+        if "CSLH=2.0" in pick and "DERIV=0" in pick:
+            big, own = pick["CSLH=2.0"], pick["DERIV=0"]
+            out.append(f"{case} error {big['error']:.4g} against {own['error']:.4g} for "
+                       f"{big['engine_s'] / own['engine_s']:.1f}x the time")
+    return out
+
+
+def write_page(path, sod, dam, tank, stab, chart, timings, total):
+    sod_main, sod_smooth, sod_opts = sod
     dam_runs, dam_opts = dam
     tank_main, tank_opts = tank
     _, _, ko_src = cases.load_csv("dambreak_koshizuka_oka_1996.csv")
@@ -318,8 +421,7 @@ def write_page(path, sod, dam, tank, chart, timings, total):
     a("|---|---|---|---|")
     a(f"| Sod shock tube, t = 0.2 | exact Riemann solution (Toro 2009) | L1(ρ) = "
       f"{fmt(sod_main.l1_rho)}, L1(u) = {fmt(sod_main.l1_u)}, L1(p) = {fmt(sod_main.l1_p)} "
-      f"(smoothed start; the sharp deck: {'runs' if sharp.run.ok else 'unstable'}) | "
-      f"NXL = {SOD_NX}, {sod_main.n} particles |")
+      f"(`decks/sod_2d.k` as written) | NXL = {SOD_NX}, {sod_main.n} particles |")
     a(f"| 2D dam break, surge front | Koshizuka & Oka (1996) | mean relative error "
       f"{pct(dmain.err_ko)} (T ≤ 3) | NX = {DAM_NX}, {dmain.n} particles |")
     a(f"| | Martin & Moyce (1952) | {pct(dmain.err_mm)} | |")
@@ -353,43 +455,40 @@ def write_page(path, sod, dam, tank, chart, timings, total):
       "The right gas has twice the spacing in x and y (SR = 2), so the particle mass ratio is "
       "0.125 × 4 = 1/2 (SR = 1 gives 1/8); Monaghan viscosity α = 1 (Q2), β = 2 (Q1).")
     a("")
-    if not sharp.run.ok:
-        a(f"**The deck as written does not run**: `sphdyna run decks/sod_2d.k -p NXL="
-          f"{SOD_NX_OPT}` stops with *{sharp.run.message.replace('sphdyna: error: ', '')}*. "
-          "The first column of right-hand gas expands instead of being compressed (ρ/ρ0 falls "
-          "0.94, 0.81, 0.67, ... 0.08 over the first 12 cycles, every row alike) until its "
-          "density is negative. Cause: the continuity sum dρ_i/dt = Σ_j m_j v_ij·∇W_ij weighs "
-          "each neighbour by m_j instead of ρ_i m_j/ρ_j, so across the 8:1 jump the dense "
-          "neighbours count 8 times too much; the light particle runs away from them and reads "
-          "that as expansion. The same happens with SR = 1, with constant h, with NYL = 16. "
-          "A scratch copy of the pair pass with the ρ_i m_j/ρ_j weight (Colagrossi & Landrini "
-          "2003) runs it cleanly (not part of the engine; reported to the engine owners).")
-        a("")
-    a(f"**What is measured instead**: the same set-up with the jump spread over "
-      f"{2 * cases.SOD_SMOOTH['cols']} lattice columns ({cases.SOD_SMOOTH['cols']} of dx left, "
-      f"{cases.SOD_SMOOTH['cols'] // 2} of 2dx right, each column its own part with RO and T0 "
-      f"from a logistic profile of width {cases.SOD_SMOOTH['width']} dx), "
-      "generated by `cases.sod_smoothed_deck`; the smoothing is narrower than the kernel "
-      "(2.4 dx); spreading the initial jump over a few spacings is common practice for SPH "
-      "shock tubes. L1 = mean over the "
-      "particles with 0.1 < x < 0.9 of |f_i − f_exact(x_i)|.")
+    (rho_m, u_m, p_m), (rho_x, u_x, p_x) = plateau(sod_main)
+    a("The deck runs as written: the jump is sharp (one lattice column to the next), and the "
+      "engine weights continuity by neighbour volume, dρ_i/dt = ρ_i Σ_j (m_j/ρ_j) v_ij·∇W_ij "
+      "(Colagrossi & Landrini 2003), so the light gas next to the 8:1 jump is compressed as it "
+      "should be. L1 = mean over the particles with 0.1 < x < 0.9 of |f_i − f_exact(x_i)|.")
     a("")
     a("![Sod profiles](img/validation_sod.png)")
     a("")
-    a("With the deck's CSLH = 1.2 (the LS-DYNA default; about 18 neighbours) the plateau "
-      "between the rarefaction and the contact comes out about 11 % too dense (ρ ≈ 0.47 "
-      "against 0.426, p ≈ 0.35 against 0.303, u ≈ 0.88 against 0.93), on the left isentrope "
-      "p/ρ^1.4 = 1 but not expanded far enough, and the contact shows the usual SPH pressure "
-      "blip. With CSLH = 1.5 the plateau is within 1 % (table below).")
+    a(f"With the deck's CSLH = 1.2 (the LS-DYNA default) the plateau between the rarefaction "
+      f"and the contact has ρ = {rho_m:.3f} (exact {rho_x:.3f}), u = {u_m:.3f} ({u_x:.3f}), "
+      f"p = {p_m:.3f} ({p_x:.3f}); the contact shows the usual SPH pressure blip.")
+    if sod_main.run.pairing_warned:
+        L[-1] += (" The compressed right-hand gas between the contact and the shock pairs up "
+                  "along x, and the run warns (paired at t = 0.2: "
+                  f"{sod_main.run.paired:.1f} % of the part; "
+                  "see *Stability where methods fail*): behind the 2:1 shock the spacing along "
+                  "the flow halves while h, set by the 2D density, shrinks by only √2, which "
+                  "puts the neighbours in the cubic spline's pairing range.")
+    a("")
+    a(f"The same set-up with the jump spread over {2 * cases.SOD_SMOOTH['cols']} lattice "
+      f"columns (`cases.sod_smoothed_deck`: a logistic profile of width "
+      f"{cases.SOD_SMOOTH['width']} dx, each column its own part), a common SPH start: "
+      f"L1(ρ) = {fmt(sod_smooth.l1_rho)}, L1(u) = {fmt(sod_smooth.l1_u)}, L1(p) = "
+      f"{fmt(sod_smooth.l1_p)} at NXL = {SOD_NX}, against {fmt(sod_main.l1_rho)}, "
+      f"{fmt(sod_main.l1_u)}, {fmt(sod_main.l1_p)} for the sharp deck.")
     a("")
     a(f"Smoothing-length options at NXL = {SOD_NX_OPT} (deck CSLH 1.2):")
     a("")
-    a("| h option | L1 ρ | L1 u | L1 p | wall [s] |")
-    a("|---|---|---|---|---|")
+    a("| h option | L1 ρ | L1 u | L1 p | paired at the end | wall [s] |")
+    a("|---|---|---|---|---|---|")
     for name, r in sod_opts.items():
         extra = "" if r.run.ok else f" ({r.run.message})"
         a(f"| {name} | {fmt(r.l1_rho)}{extra} | {fmt(r.l1_u)} | {fmt(r.l1_p)} | "
-          f"{r.run.wall:.1f} |")
+          f"{hopt_paired(r.run)} | {r.run.wall:.1f} |")
     a("")
     # ---------------------------------------------------------------- dam
     a("## 2D dam break")
@@ -430,11 +529,12 @@ def write_page(path, sod, dam, tank, chart, timings, total):
     a("")
     a(f"Smoothing-length options at NX = {DAM_NX_OPT} (deck CSLH 1.3):")
     a("")
-    a("| h option | vs K&O | vs M&M | wall [s] |")
-    a("|---|---|---|---|")
+    a("| h option | vs K&O | vs M&M | paired at the end | wall [s] |")
+    a("|---|---|---|---|---|")
     for name, r in dam_opts.items():
         extra = "" if r.run.ok else f" ({r.run.message})"
-        a(f"| {name} | {pct(r.err_ko)}{extra} | {pct(r.err_mm)} | {r.run.wall:.1f} |")
+        a(f"| {name} | {pct(r.err_ko)}{extra} | {pct(r.err_mm)} | {hopt_paired(r.run)} | "
+          f"{r.run.wall:.1f} |")
     a("")
     # ---------------------------------------------------------------- tank
     a("## Still-water tank")
@@ -449,11 +549,12 @@ def write_page(path, sod, dam, tank, chart, timings, total):
     a("")
     a(f"Smoothing-length options at NZ = {TANK_NZ_OPT} (CSLH 1.3):")
     a("")
-    a("| h option | RMS / ρgH | max / ρgH | wall [s] |")
-    a("|---|---|---|---|")
+    a("| h option | RMS / ρgH | max / ρgH | paired at the end | wall [s] |")
+    a("|---|---|---|---|---|")
     for name, r in tank_opts.items():
         extra = "" if r.run.ok else f" ({r.run.message})"
-        a(f"| {name} | {pct(r.rms)}{extra} | {pct(r.max_err)} | {r.run.wall:.1f} |")
+        a(f"| {name} | {pct(r.rms)}{extra} | {pct(r.max_err)} | {hopt_paired(r.run)} | "
+          f"{r.run.wall:.1f} |")
     a("")
     # ---------------------------------------------------------------- chart
     a("## Speed against accuracy")
@@ -468,13 +569,27 @@ def write_page(path, sod, dam, tank, chart, timings, total):
         for case, label in (("sod", "Sod"), ("dam", "dam break"), ("tank", "tank")):
             a(f"![{label} chart](img/validation_chart_{case}.png)")
             a("")
+        dam_by_res = {}
+        for r in chart:
+            if r["case"] == "dam" and r["option"] == "DERIV=0" and r["ok"]:
+                dam_by_res[r["resolution"]] = r["error"]
+        trend = ", ".join(f"{100 * e:.1f} % at NX = {k}" for k, e in sorted(dam_by_res.items()))
         a("Timings come from a shared two-core machine and scatter by some 20 %. The dam-break "
-          "error is model against experiment, not discretisation error: it grows slightly "
-          "with resolution (about 10 % at NX = 10, 12.5 % at NX = 40) because a coarse run's "
-          "numerical dissipation slows the front towards the (slower) experiments, so the "
-          "coarse 'winners' there are not better physics. For Sod and the tank the error "
-          "falls with resolution as it should.")
+          "error is model against experiment, not discretisation error: with the deck's h it "
+          f"is {trend}; a coarse run's numerical dissipation slows the front towards the "
+          "(slower) experiments, so the coarse 'winners' there are not better physics. For Sod "
+          "and the tank the error falls with resolution as it should.")
         a("")
+        warned = [r for r in chart if r["pairing"]]
+        if warned:
+            a("Where accuracy falls: a red × marks a run that warned of pairing. "
+              + "; ".join(f"{case}: {', '.join(sorted({r['option'] for r in warned if r['case'] == case}))}"
+                          for case in ("sod", "dam", "tank")
+                          if any(r["case"] == case for r in warned))
+              + ". CSLH = 2.0 (beyond the issue's list) puts the cubic spline's nearest "
+              "neighbours at r/h = 0.5, inside its pairing range. At the middle resolution, "
+              "against each deck's own CSLH: " + "; ".join(_cslh2_vs_deck(chart)) + ".")
+            a("")
         a("Pareto-best settings (no other run is both faster and more accurate):")
         a("")
         a("| case | h option | resolution | error | engine time [s] |")
@@ -488,13 +603,61 @@ def write_page(path, sod, dam, tank, chart, timings, total):
         a("Not run yet: `make chart`.")
         a("")
     # ---------------------------------------------------------------- how
+    # ---------------------------------------------------------------- stability
+    a("## Stability where methods fail")
+    a("")
+    a("Each failure is provoked by a shipped deck and asserted by a test; the figures below "
+      "are this run's.")
+    a("")
+    starved = stab["starved"]
+    warn = [w for w in starved.message.split("; ") if "starved" in w]
+    a("**Neighbour starvation**, `decks/container_small_h_2d.k` (HMIN = HMAX = 0.1: the "
+      "support is a quarter of the spacing; `tests/test_studies.py`): the water column "
+      "collapses (docs/studies.md) and the run warns once per part:")
+    a("")
+    a("> " + (warn[0] if warn else "(no warning: check the run)"))
+    a("")
+    blow, readable = stab["blowup"]
+    a("**Time step too large**, `decks/unstable_tssfac.k` (TSSFAC = 6; "
+      "`tests/test_run_basics.py::test_blow_up_stops_cleanly_and_keeps_written_states`): "
+      f"exit {'0 (did not blow up: check the deck)' if blow.ok else 'code 3'}, "
+      f"{len(blow.states)} states listed in the PVD, {readable} of them with finite values; "
+      "the message:")
+    a("")
+    a("> " + blow.message)
+    a("")
+    pairs = stab["pairing"]
+    a("**Pairing**, `decks/pairing_cubic_2d.k` (still water, the cubic spline at CSLH = 1.5, "
+      "light damping; `tests/test_run_pairing.py`). Every state's log line carries the "
+      "minimum pair distance against the initial one and the paired fraction (nearest "
+      "neighbour closer than 0.4 × the particle's own spacing (m/ρ)^(1/d)); the run warns "
+      "once per part past 2 %, and the VTU field `nearest_distance` shows where. The same "
+      "scene with a stable kernel setting keeps its lattice:")
+    a("")
+    a("| run | paired at t = 1 | min pair distance / initial | pressure RMS / ρgH | warned |")
+    a("|---|---|---|---|---|")
+    for r in pairs:
+        a(f"| {r['label']}{' (' + ', '.join(r['params']) + ')' if r['params'] else ''} | "
+          f"{r['run'].paired:.1f} % | {r['run'].min_pair:.3g} | {pct(r['rms'])} | "
+          f"{'yes' if r['run'].pairing_warned else 'no'} |")
+    a("")
+    a("![pairing](img/validation_pairing.png)")
+    a("")
+    a("Why: with the cubic spline the kernel gradient peaks at r/h = 2/3; nearer than that, "
+      "two particles under a positive pressure repel less the closer they get, so a pair "
+      "that drifts together falls together. At CSLH = 1.5 the lattice neighbours sit at "
+      "r/h = 0.67. The quintic spline at CSLH = 1.0 reaches as far (3 spacings) with its "
+      "neighbours at r/h = 1, outside its own unstable range. Sod's compressed gas (above) and "
+      "the CSLH = 2.0 chart points are the same instability met in the validation cases.")
+    a("")
     a("## Commands and run times")
     a("")
     a("```")
     a("make validate          # .venv/bin/python -m sphdyna.validation.run")
     a("make chart             # .venv/bin/python -m sphdyna.validation.run --chart")
     a(".venv/bin/python -m pytest -q -m slow tests/test_validation_cases.py")
-    a(f"sphdyna run decks/sod_2d.k --out out/sod -p NXL={SOD_NX_OPT}   # stops: see Sod")
+    a(f"sphdyna run decks/sod_2d.k --out out/sod -p NXL={SOD_NX}")
+    a("sphdyna run decks/pairing_cubic_2d.k --out out/pairing")
     a(f"sphdyna run decks/dam_break_2d.k --out out/dam -p NX={DAM_NX} --end-time 0.3")
     a("```")
     a("")
@@ -531,8 +694,12 @@ def main(argv=None):
     t0 = time.perf_counter()
     tank = tank_cases(args.out)
     timings["tank"] = time.perf_counter() - t0
-    if sod[1].x is not None:
-        plot_sod(sod[1], os.path.join(IMG, "validation_sod.png"))
+    t0 = time.perf_counter()
+    stab = stability_cases(args.out)
+    timings["stability"] = time.perf_counter() - t0
+    plot_pairing(stab["pairing"], os.path.join(IMG, "validation_pairing.png"))
+    if sod[0].x is not None:
+        plot_sod(sod[0], os.path.join(IMG, "validation_sod.png"))
     plot_dam(dam[0], os.path.join(IMG, "validation_dambreak.png"))
     if tank[0].y is not None:
         plot_tank(tank[0], os.path.join(IMG, "validation_tank.png"))
@@ -548,7 +715,8 @@ def main(argv=None):
                             ("tank", "still-water tank: RMS pressure error / ρgH")):
             plot_chart(chart, case, title, os.path.join(IMG, f"validation_chart_{case}.png"))
     total = time.perf_counter() - t_all
-    write_page(os.path.join(DOCS, "validation.md"), sod, dam, tank, chart, timings, total)
+    write_page(os.path.join(DOCS, "validation.md"), sod, dam, tank, stab, chart, timings,
+               total)
     say(f"wrote docs/validation.md ({total:.0f} s)")
     return 0
 
