@@ -68,18 +68,34 @@ def scene(dim, n_target):
     return DECK.format(**kw)
 
 
-def measure(dim, n_target, steps=20):
+def swirl(st, dim, speed):
+    """A divergence-free swirl with no flow through the box walls, at the dam break's surge
+    speed (sqrt(2 g H) = 0.14 c0): particles move as in a flow, so the neighbour list ages
+    and is rebuilt as often as in a real run (a fluid at rest would never need it)."""
+    x = st.x
+    lo, hi = x.min(axis=0), x.max(axis=0)
+    s = (x - lo) / (hi - lo)
+    a, b = (0, 1) if dim == 2 else (0, 2)
+    v = np.zeros_like(st.v)
+    v[:, a] = np.sin(np.pi * s[:, a]) * np.cos(np.pi * s[:, b]) * (hi[b] - lo[b])
+    v[:, b] = -np.cos(np.pi * s[:, a]) * np.sin(np.pi * s[:, b]) * (hi[a] - lo[a])
+    st.v[:] = v * (speed / np.abs(v).max())
+
+
+def measure(dim, n_target, steps=40, resort_every=None):
     with tempfile.TemporaryDirectory() as tmp:
         path = os.path.join(tmp, f"bench{dim}d.k")
         with open(path, "w") as f:
             f.write(scene(dim, n_target))
         sc = read_deck(path, for_run=True)
         cfg, st = setup.build(sc)
-        sim = Simulation(cfg, st)
+        swirl(st, dim, 0.14 * cfg.c_ref)
+        sim = Simulation(cfg, st, resort_every=resort_every)
         for _ in range(3):  # compile and settle caches
             sim.step(sim.stable_dt())
         for k in sim.timers:
             sim.timers[k] = 0.0
+        rebuilds0 = sim.rebuilds
         t0 = time.perf_counter()
         for _ in range(steps):
             sim.step(sim.stable_dt())
@@ -92,14 +108,18 @@ def measure(dim, n_target, steps=20):
         pairs = int(sim.nnb.sum())
         # the floor: a loop that only visits each listed pair of the same list
         grid.bare_pair_sum(sim.nl, sim.x_all, sim.h_all)
-        reps = 5
-        t2 = time.perf_counter()
-        for _ in range(reps):
+        # median of single sweeps: one sweep is a few ms, so a shared core's hiccup would
+        # move a mean
+        laps = []
+        for _ in range(15):
+            t2 = time.perf_counter()
             grid.bare_pair_sum(sim.nl, sim.x_all, sim.h_all)
-        floor = (time.perf_counter() - t2) / reps
+            laps.append(time.perf_counter() - t2)
+        floor = float(np.median(laps))
         tm = {f"t_{k}": v / steps for k, v in sim.timers.items()}
         return dict(dim=dim, n=n, ghosts=sim.x_all.shape[0] - n, pairs=pairs, step=wall,
-                    floor=floor, out=t_out, **tm)
+                    floor=floor, out=t_out, rebuilds=sim.rebuilds - rebuilds0, steps=steps,
+                    **tm)
 
 
 def main():
@@ -107,18 +127,22 @@ def main():
     print(f"numba threads: {numba.get_num_threads()}")
     rows = []
     for dim in (2, 3):
-        r = measure(dim, 100_000)
-        rows.append(r)
-        print(f"{dim}D: {r['n']} particles (+{r['ghosts']} ghosts), {r['pairs'] / r['n']:.1f} "
-              f"neighbours/particle", flush=True)
-        print(f"    step {r['step'] * 1e3:8.2f} ms  -> {r['n'] / r['step']:.3g} particle-steps/s, "
-              f"{r['pairs'] / r['step']:.3g} pair evaluations/s")
-        share = {k: r[f"t_{k}"] / r["step"] for k in ("grid", "pairs", "update")}
-        print("    share: " + ", ".join(f"{k} {v:5.1%}" for k, v in share.items())
-              + f"; one output state costs {r['out'] / r['step']:.2f} steps")
-        print(f"    floor (bare loop over the same list) {r['floor'] * 1e3:.2f} ms: "
-              f"step / floor = {r['step'] / r['floor']:.2f}, "
-              f"pair pass / floor = {r['t_pairs'] / r['floor']:.2f}", flush=True)
+        for label, every in (("re-sort when the margin is used (the engine)", None),
+                             ("re-sort every cycle (LS-DYNA NCBS = 1, for comparison)", 1)):
+            r = measure(dim, 100_000, resort_every=every)
+            r["policy"] = label
+            rows.append(r)
+            print(f"{dim}D, {label}: {r['n']} particles (+{r['ghosts']} ghosts), "
+                  f"{r['pairs'] / r['n']:.1f} neighbours/particle, {r['rebuilds']} rebuilds in "
+                  f"{r['steps']} steps", flush=True)
+            print(f"    step {r['step'] * 1e3:8.2f} ms  -> {r['n'] / r['step']:.3g} "
+                  f"particle-steps/s, {r['pairs'] / r['step']:.3g} pair evaluations/s")
+            share = {k: r[f"t_{k}"] / r["step"] for k in ("grid", "pairs", "update")}
+            print("    share: " + ", ".join(f"{k} {v:5.1%}" for k, v in share.items())
+                  + f"; one output state costs {r['out'] / r['step']:.2f} steps")
+            print(f"    floor (bare loop over the same list) {r['floor'] * 1e3:.2f} ms: "
+                  f"step / floor = {r['step'] / r['floor']:.2f}, "
+                  f"pair pass / floor = {r['t_pairs'] / r['floor']:.2f}", flush=True)
     return rows
 
 

@@ -47,7 +47,7 @@ $#  endtim    endcyc     dtmin    endeng    endmas
 *CONTROL_TIMESTEP
 $#  dtinit    tssfac
                  0.9
-$ NCBS = 10: re-sort every 10 cycles (and whenever the list margin is used up)
+$ NCBS = 10 (LS-DYNA: re-sort every 10 cycles); sphdyna rebuilds its list when needed
 *CONTROL_SPH
 $#    ncbs     boxid        dt      idim
         10                            2

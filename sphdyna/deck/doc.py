@@ -170,7 +170,7 @@ MEANING = {
     "dt2ms": "mass-scaling step (unused)", "lctm": "curve limiting the maximum step",
     "erode": "1 = erode particles that force a step below the minimum",
     "ms1st": "mass scaling at first step only (unused)",
-    "ncbs": "cycles between neighbour re-sorts", "boxid": "*DEFINE_BOX limiting the domain",
+    "ncbs": "cycles between re-sorts in LS-DYNA; read, but sphdyna's list is exact at every cycle (rebuilt when its margin is used up, docs/smoothing.md)", "boxid": "*DEFINE_BOX limiting the domain",
     "CONTROL_SPH.dt": "time at which SPH stops", "idim": "3 = 3D, 2 = plane strain, -2 = axisymmetric",
     "nmneigh": "initial neighbours per particle (memory hint)", "form": "particle formulation",
     "CONTROL_SPH.start": "time at which SPH starts", "maxv": "particles faster are deactivated (0 = off)",

@@ -21,26 +21,31 @@ def make_ghosts(x, member, plane_p, plane_n, reach):
     R float64[G, dim, dim], t float64[G, dim], ghost positions float64[G, dim]).
     """
     n, dim = x.shape
-    src = np.arange(n, dtype=np.int64)
-    pos = x.copy()
-    R = np.broadcast_to(np.eye(dim), (n, dim, dim)).copy()
-    t = np.zeros((n, dim))
-    memb = member.copy()
+    # the ghosts made so far (a corner's ghost of a ghost comes from them); the real
+    # particles keep the identity map, so only ghosts carry R and t
+    src = np.zeros(0, dtype=np.int64)
+    pos = np.zeros((0, dim))
+    R = np.zeros((0, dim, dim))
+    t = np.zeros((0, dim))
+    memb = np.zeros(0, dtype=member.dtype)
     for k in range(plane_p.shape[0]):
         nk = plane_n[k]
-        d = (pos - plane_p[k]) @ nk
-        sel = np.nonzero(((memb >> k) & 1).astype(bool) & (d < reach) & (d > -reach))[0]
-        if sel.size == 0:
-            continue
         Rk = np.eye(dim) - 2.0 * np.outer(nk, nk)
         tk = 2.0 * float(plane_p[k] @ nk) * nk
-        src = np.concatenate([src, src[sel]])
-        pos = np.concatenate([pos, pos[sel] @ Rk.T + tk])
-        R = np.concatenate([R, np.einsum("ab,gbc->gac", Rk, R[sel])])
-        t = np.concatenate([t, t[sel] @ Rk.T + tk])
-        memb = np.concatenate([memb, memb[sel]])
-    return (src[n:], np.ascontiguousarray(R[n:]), np.ascontiguousarray(t[n:]),
-            np.ascontiguousarray(pos[n:]))
+        d = (x - plane_p[k]) @ nk
+        s0 = np.nonzero(((member >> k) & 1).astype(bool) & (d < reach) & (d > -reach))[0]
+        d = (pos - plane_p[k]) @ nk
+        s1 = np.nonzero(((memb >> k) & 1).astype(bool) & (d < reach) & (d > -reach))[0]
+        if s0.size + s1.size == 0:
+            continue
+        src = np.concatenate([src, s0, src[s1]])
+        new_t = np.concatenate([np.broadcast_to(tk, (s0.size, dim)), t[s1] @ Rk.T + tk])
+        R = np.concatenate([R, np.broadcast_to(Rk, (s0.size, dim, dim)),
+                            np.einsum("ab,gbc->gac", Rk, R[s1])])
+        pos = np.concatenate([pos, x[s0] @ Rk.T + tk, pos[s1] @ Rk.T + tk])
+        t = np.concatenate([t, new_t])
+        memb = np.concatenate([memb, member[s0], memb[s1]])
+    return (src, np.ascontiguousarray(R), np.ascontiguousarray(t), np.ascontiguousarray(pos))
 
 
 @njit(cache=True, parallel=True)

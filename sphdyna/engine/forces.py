@@ -13,12 +13,36 @@ from numba import njit, prange
 from .kernels import dwdr_over_r, dwdr_over_r_cubic_ih
 
 
+# Columns of the packed state a pair reads from its neighbour: one row per particle, so a
+# neighbour costs one or two cache lines instead of one line in each of ten arrays (the
+# sweep over a cell-sorted list is bound by these gathers: 1.4x faster packed).
+PX, PV, PVOL, PPR, PC, PH, PRHO, PVISC = 0, 3, 6, 7, 8, 9, 10, 11
+NPACK = 12
+
+
+@njit(cache=True, parallel=True)
+def pack(m, x, v, mass, rho, p, c, h, visc, out):
+    """out[i] = (x, v (z = 0 in 2D), m/rho, p/rho^2, c, h, rho, visc) for rows 0..m-1."""
+    dim = x.shape[1]
+    for i in prange(m):
+        for a in range(3):
+            out[i, PX + a] = x[i, a] if a < dim else 0.0
+            out[i, PV + a] = v[i, a] if a < dim else 0.0
+        r = rho[i]
+        out[i, PVOL] = mass[i] / r
+        out[i, PPR] = p[i] / (r * r)
+        out[i, PC] = c[i]
+        out[i, PH] = h[i]
+        out[i, PRHO] = r
+        out[i, PVISC] = visc[i]
+
+
 @njit(cache=True, parallel=True, fastmath=True)
-def pair_pass(n, start, nbr, x, v, mass, rho, p, c, h, visc, pid, active, supp, kern,
+def pair_pass(n, start, nbr, P, dim, pid, active, all_active, supp, kern,
               alpha, beta, with_av, with_visc, with_energy, cross_parts,
               delta, diffuse, rho0, c0sq, body, qpk,
               acc, drho, de, divv, nnb):
-    dim = x.shape[1]
+    """P: the packed state of rows 0..n+ghosts-1 (see ``pack``)."""
     for i in prange(n):
         ax = 0.0
         ay = 0.0
@@ -27,30 +51,31 @@ def pair_pass(n, start, nbr, x, v, mass, rho, p, c, h, visc, pid, active, supp, 
         dei = 0.0
         cnt = 0
         ddiff = 0.0
-        if active[i]:
-            xi = x[i, 0]
-            yi = x[i, 1]
-            zi = x[i, 2] if dim == 3 else 0.0
-            vxi = v[i, 0]
-            vyi = v[i, 1]
-            vzi = v[i, 2] if dim == 3 else 0.0
-            rhoi = rho[i]
-            pri = p[i] / (rhoi * rhoi)
-            hi = h[i]
-            ci = c[i]
+        if all_active or active[i]:
+            xi = P[i, PX]
+            yi = P[i, PX + 1]
+            zi = P[i, PX + 2]
+            vxi = P[i, PV]
+            vyi = P[i, PV + 1]
+            vzi = P[i, PV + 2]
+            rhoi = P[i, PRHO]
+            pri = P[i, PPR]
+            hi = P[i, PH]
+            ci = P[i, PC]
+            visci = P[i, PVISC]
             # hydrostatic density step per unit length along gravity (Fourtakas et al. 2019)
             hyd = rho0[i] / c0sq[i] if diffuse[i] else 0.0
             for k in range(start[i], start[i + 1]):
                 j = nbr[k]
-                if not active[j]:
+                if not all_active and not active[j]:
                     continue
                 if not cross_parts and pid[j] != pid[i]:
                     continue
-                rx = xi - x[j, 0]
-                ry = yi - x[j, 1]
-                rz = zi - x[j, 2] if dim == 3 else 0.0
+                rx = xi - P[j, PX]
+                ry = yi - P[j, PX + 1]
+                rz = zi - P[j, PX + 2]
                 r2 = rx * rx + ry * ry + rz * rz
-                hij = 0.5 * (hi + h[j])
+                hij = 0.5 * (hi + P[j, PH])
                 rs = supp * hij
                 if r2 >= rs * rs or r2 == 0.0:
                     continue
@@ -71,15 +96,16 @@ def pair_pass(n, start, nbr, x, v, mass, rho, p, c, h, visc, pid, active, supp, 
                 gx = fr * rx
                 gy = fr * ry
                 gz = fr * rz
-                vx = vxi - v[j, 0]
-                vy = vyi - v[j, 1]
-                vz = vzi - v[j, 2] if dim == 3 else 0.0
+                vx = vxi - P[j, PV]
+                vy = vyi - P[j, PV + 1]
+                vz = vzi - P[j, PV + 2]
                 vdotg = vx * gx + vy * gy + vz * gz
-                mj = mass[j]
-                rhoj = rho[j]
+                vj = P[j, PVOL]
+                rhoj = P[j, PRHO]
+                mj = vj * rhoj
                 # rho_i sum_j V_j v_ij . grad W: weighting by volume rather than mass keeps
                 # the rate right across a density jump (an 8:1 shock tube)
-                dr += mj / rhoj * vdotg
+                dr += vj * vdotg
                 if diffuse[i] and j < n:
                     # delta-SPH density diffusion (Molteni & Colagrossi 2009) on the density
                     # minus its hydrostatic part, so a fluid at rest under gravity stays put;
@@ -87,14 +113,15 @@ def pair_pass(n, start, nbr, x, v, mass, rho, p, c, h, visc, pid, active, supp, 
                     # ghosts take no part
                     bx = body[0] * rx + body[1] * ry + (body[2] * rz if dim == 3 else 0.0)
                     drt = (rhoj - rhoi) + hyd * bx
-                    ddiff += mj / rhoj * drt * (rx * gx + ry * gy + rz * gz) \
-                        / (r2 + 0.01 * hij * hij) * hij * 0.5 * (ci + c[j])
-                fp = pri + p[j] / (rhoj * rhoj)
+                    ddiff += vj * drt * (rx * gx + ry * gy + rz * gz) \
+                        / (r2 + 0.01 * hij * hij) * hij * 0.5 * (ci + P[j, PC])
+                fp = pri + P[j, PPR]
                 if with_av:
                     vr = vx * rx + vy * ry + vz * rz
                     if vr < 0.0:
                         muij = hij * vr / (r2 + 0.01 * hij * hij)
-                        fp += (-alpha * 0.5 * (ci + c[j]) * muij + beta * muij * muij) / (0.5 * (rhoi + rhoj))
+                        fp += (-alpha * 0.5 * (ci + P[j, PC]) * muij + beta * muij * muij) \
+                            / (0.5 * (rhoi + rhoj))
                 ax -= mj * fp * gx
                 ay -= mj * fp * gy
                 az -= mj * fp * gz
@@ -102,7 +129,7 @@ def pair_pass(n, start, nbr, x, v, mass, rho, p, c, h, visc, pid, active, supp, 
                     dei += 0.5 * mj * fp * vdotg
                 if with_visc:
                     # Morris et al. (1997) laminar viscosity; visc is the dynamic viscosity MU
-                    fv = mj * (visc[i] + visc[j]) * (rx * gx + ry * gy + rz * gz) \
+                    fv = mj * (visci + P[j, PVISC]) * (rx * gx + ry * gy + rz * gz) \
                         / (rhoi * rhoj * (r2 + 0.01 * hij * hij))
                     ax += fv * vx
                     ay += fv * vy
@@ -113,7 +140,7 @@ def pair_pass(n, start, nbr, x, v, mass, rho, p, c, h, visc, pid, active, supp, 
         acc[i, 1] = ay
         if dim == 3:
             acc[i, 2] = az
-        drho[i] = rho[i] * dr - 2.0 * delta * ddiff
+        drho[i] = P[i, PRHO] * dr - 2.0 * delta * ddiff
         # the continuity form, so h and rho stay consistent: h ~ (m/rho)^(1/d)
         divv[i] = -dr
         de[i] = dei
