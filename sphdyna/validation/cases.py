@@ -75,6 +75,7 @@ class RunResult:
     paired: float = math.nan        # % of particles paired at the last state (the log's figure)
     min_pair: float = math.nan      # the last state's minimum pair distance / the initial one
     pairing_warned: bool = False
+    warnings: list = field(default_factory=list)   # the run's "warning:" lines
 
 
 def run_deck(deck, out_dir, params=None, end_time=None, timeout=900):
@@ -99,6 +100,7 @@ def run_deck(deck, out_dir, params=None, end_time=None, timeout=900):
     errors = [ln for ln in log if ln.startswith(("sphdyna: error", "warning:"))]
     res = RunResult(proc.returncode == 0, wall, out_dir, stem,
                     errors[-1] if proc.returncode else "; ".join(errors))
+    res.warnings = [ln for ln in log if ln.startswith("warning:")]
     # the engine's own time ("done: ..., 12.3 s (...)"), without interpreter start-up
     for ln in log:
         m = re.match(r"done: .*?, ([0-9.]+) s \(", ln)

@@ -178,8 +178,8 @@ def plot_pairing(pairs, path):
         sc = ax.scatter(x[:, 0], x[:, 1], s=3, c=r["data"]["nearest_distance"] / dx,
                         cmap="magma", vmin=0.0, vmax=1.1)
         ax.set_aspect("equal")
-        ax.set_title(f"{r['label']}\npaired {r['run'].paired:.1f} %, pressure RMS "
-                     f"{pct(r['rms'])} of ρgH", fontsize=9)
+        ax.set_title(f"{r['label']}\npaired {r['run'].paired:.1f} %, min pair distance "
+                     f"{r['run'].min_pair:.2g} x initial", fontsize=9)
         ax.set_xlabel("x [m]")
     axs[0].set_ylabel("y [m]")
     fig.colorbar(sc, ax=list(axs), label="nearest neighbour / initial spacing", shrink=0.8)
@@ -390,14 +390,16 @@ def hopt_paired(r):
 
 def _cslh2_vs_deck(chart):
     out = []
-    for case, res in (("sod", SOD_NX_CHART[1]), ("dam", DAM_NX_CHART[1]),
-                      ("tank", TANK_NZ_CHART[1])):
-        pick = {r["option"]: r for r in chart if r["case"] == case and r["resolution"] == res
-                and r["ok"]}
-        if "CSLH=2.0" in pick and "DERIV=0" in pick:
-            big, own = pick["CSLH=2.0"], pick["DERIV=0"]
-            out.append(f"{case} error {big['error']:.4g} against {own['error']:.4g} for "
-                       f"{big['engine_s'] / own['engine_s']:.1f}x the time")
+    for case in ("sod", "dam", "tank"):
+        parts = []
+        for res in sorted({r["resolution"] for r in chart if r["case"] == case}):
+            pick = {r["option"]: r for r in chart
+                    if r["case"] == case and r["resolution"] == res and r["ok"]}
+            if "CSLH=2.0" in pick and "DERIV=0" in pick:
+                big, own = pick["CSLH=2.0"], pick["DERIV=0"]
+                parts.append(f"{big['error']:.3g} against {own['error']:.3g} at {res}")
+        if parts:
+            out.append(f"{case} " + ", ".join(parts))
     return out
 
 
@@ -581,15 +583,17 @@ def write_page(path, sod, dam, tank, stab, chart, timings, total):
           "and the tank the error falls with resolution as it should.")
         a("")
         warned = [r for r in chart if r["pairing"]]
+        a("Where accuracy falls. CSLH = 2.0 (beyond the issue's list) puts the cubic spline's "
+          "nearest neighbours at r/h = 0.5, inside its pairing range; against each deck's own "
+          "CSLH at the same resolution: " + "; ".join(_cslh2_vs_deck(chart)) + ".")
         if warned:
-            a("Where accuracy falls: a red × marks a run that warned of pairing. "
-              + "; ".join(f"{case}: {', '.join(sorted({r['option'] for r in warned if r['case'] == case}))}"
-                          for case in ("sod", "dam", "tank")
-                          if any(r["case"] == case for r in warned))
-              + ". CSLH = 2.0 (beyond the issue's list) puts the cubic spline's nearest "
-              "neighbours at r/h = 0.5, inside its pairing range. At the middle resolution, "
-              "against each deck's own CSLH: " + "; ".join(_cslh2_vs_deck(chart)) + ".")
             a("")
+            L[-1] += ("A red × marks a run that warned of pairing: " + "; ".join(
+                f"{case} {sum(r['case'] == case for r in warned)} of "
+                f"{sum(r['case'] == case for r in chart)}" for case in ("sod", "dam", "tank"))
+                + " runs. In Sod it is the compressed gas behind the shock (see *Sod*), in the "
+                "dam break the splash after the impact on the far wall.")
+        a("")
         a("Pareto-best settings (no other run is both faster and more accurate):")
         a("")
         a("| case | h option | resolution | error | engine time [s] |")
@@ -610,7 +614,7 @@ def write_page(path, sod, dam, tank, stab, chart, timings, total):
       "are this run's.")
     a("")
     starved = stab["starved"]
-    warn = [w for w in starved.message.split("; ") if "starved" in w]
+    warn = [w for w in starved.warnings if "starved" in w]
     a("**Neighbour starvation**, `decks/container_small_h_2d.k` (HMIN = HMAX = 0.1: the "
       "support is a quarter of the spacing; `tests/test_studies.py`): the water column "
       "collapses (docs/studies.md) and the run warns once per part:")
@@ -634,12 +638,15 @@ def write_page(path, sod, dam, tank, stab, chart, timings, total):
       "once per part past 2 %, and the VTU field `nearest_distance` shows where. The same "
       "scene with a stable kernel setting keeps its lattice:")
     a("")
-    a("| run | paired at t = 1 | min pair distance / initial | pressure RMS / ρgH | warned |")
-    a("|---|---|---|---|---|")
+    a("| run | paired at t = 1 | min pair distance / initial | warned |")
+    a("|---|---|---|---|")
     for r in pairs:
         a(f"| {r['label']}{' (' + ', '.join(r['params']) + ')' if r['params'] else ''} | "
-          f"{r['run'].paired:.1f} % | {r['run'].min_pair:.3g} | {pct(r['rms'])} | "
+          f"{r['run'].paired:.1f} % | {r['run'].min_pair:.3g} | "
           f"{'yes' if r['run'].pairing_warned else 'no'} |")
+    a("")
+    a("The light damping leaves the settling waves in all three runs, so their pressure is not "
+      "hydrostatic at t = 1; what separates them is the particle arrangement below.")
     a("")
     a("![pairing](img/validation_pairing.png)")
     a("")
