@@ -14,7 +14,7 @@ $ Exact solution: sphdyna/validation/riemann.py; comparison: docs/validation.md.
 $#  prmr1      val1     prmr2      val2     prmr3      val3     prmr4      val4
 I NXL            200I NYL              8I SR               2R CSLH           1.2
 R HMIN           0.2R HMAX           2.0I DERIV            0R ENDT           0.2
-R ALPHA          1.0R BETA           2.0
+R ALPHA          1.0R BETA           2.0I KERN             0
 *PARAMETER_EXPRESSION
 R DX       0.5/&NXL
 R HY       &NYL*&DX
@@ -49,7 +49,7 @@ $#     pid     secid       mid     eosid
          2         1         2         2
 *SECTION_SPH
 $#   secid      cslh      hmin      hmax    sphini     death     start   sphkern
-         1     &CSLH     &HMIN     &HMAX
+         1     &CSLH     &HMIN     &HMAX                                 &KERN
 *MAT_NULL
 $#     mid        ro        pc        mu
          1       1.0       0.0       0.0

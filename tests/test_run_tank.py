@@ -54,7 +54,8 @@ def check_walls_and_h(m, info, fluid, dim):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("walls,limit", [("symmetry", 0.01), ("rigid", 0.03), ("particles", 0.03)])
+@pytest.mark.parametrize("walls,limit", [("symmetry", 0.005), ("rigid", 0.005),
+                                         ("particles", 0.012)])
 def test_still_water_2d(tmp_path, walls, limit):
     m, info = run_tank(tmp_path, dim=2, walls=walls, endtim=0.4, dt_out=0.2)
     rms, dh, fluid = hydrostatic_errors(m, info)
@@ -67,11 +68,23 @@ def test_still_water_2d(tmp_path, walls, limit):
 
 
 @pytest.mark.slow
+def test_still_water_2d_quintic(tmp_path):
+    """The quintic spline at CSLH 1.0 (the cubic's reach at 1.5, without its pairing) holds
+    hydrostatics better than PySPH's still-water tank (0.34 % RMS of rho g H)."""
+    m, info = run_tank(tmp_path, dim=2, walls="symmetry", endtim=0.4, dt_out=0.2, cslh=1.0,
+                       sphkern=1)
+    rms, dh, fluid = hydrostatic_errors(m, info)
+    print(f"2D symmetry, quintic: pressure RMS {rms:.4%} of rho g H, surface {dh:+.4%} of H")
+    assert rms < 0.0025
+    assert abs(dh) < 0.002
+
+
+@pytest.mark.slow
 def test_still_water_3d_symmetry(tmp_path):
     m, info = run_tank(tmp_path, dim=3, walls="symmetry", nz_per_h=16, W=0.25, D=0.25,
                        endtim=0.4, dt_out=0.4)
     rms, dh, fluid = hydrostatic_errors(m, info)
     print(f"3D symmetry: pressure RMS {rms:.4%} of rho g H, surface {dh:+.4%} of H")
-    assert rms < 0.01
+    assert rms < 0.008
     assert abs(dh) < 0.005
     check_walls_and_h(m, info, fluid, 3)

@@ -44,13 +44,14 @@ def test_front_error_interpolates_and_limits_T():
 
 def test_variant_decks_read(tmp_path):
     from sphdyna.deck import read_deck
-    for hopt in (None, "const h", "DERIV=1", "CSLH=1.5"):
+    for hopt in (None, "const h", "DERIV=1", "CSLH=1.5", "quintic CSLH=1.0"):
         path = cases.dam_deck_variant(str(tmp_path / f"d{hopt}".replace(" ", "")), hopt, 0.005)
         scene = read_deck(path, overrides={"NX": "10"}, for_run=True)
         assert scene.d3plot.dt == pytest.approx(0.005)
-        cslh, hmin, hmax, deriv = cases.h_option(hopt, "dam")
+        cslh, hmin, hmax, deriv, kern = cases.h_option(hopt, "dam")
         sec = next(iter(scene.sections.values()))
-        assert (sec.cslh, sec.hmin, sec.hmax, scene.sph.deriv) == (cslh, hmin, hmax, deriv)
+        assert (sec.cslh, sec.hmin, sec.hmax, scene.sph.deriv, sec.sphkern) == \
+            (cslh, hmin, hmax, deriv, kern)
     path = cases.sod_smoothed_deck(str(tmp_path / "sod"), nxl=40, hopt="DERIV=1")
     scene = read_deck(path, for_run=True)
     pts = scene.particles()

@@ -49,8 +49,13 @@ def make_ghosts(x, member, plane_p, plane_n, reach):
 
 
 @njit(cache=True, parallel=True)
-def refresh_ghosts(n, src, R, t, x, v, rho, p, c, h, mass, visc, pid, active):
-    """Copy each ghost's state from its source; rows n.. of the arrays are the ghosts."""
+def refresh_ghosts(n, src, R, t, x, v, rho, p, c, h, mass, visc, pid, active, body, loaded):
+    """Copy each ghost's state from its source; rows n.. of the arrays are the ghosts.
+
+    A loaded source's ghost gets the hydrostatic pressure of where it sits,
+    p_g = p_s + rho_s body . (x_g - x_s): a ghost below a floor stands for deeper fluid.
+    Mirroring p_s alone left the bottom rows of a still tank 0.5-1.4 % of rho g H above
+    hydrostatic (the floor pushed back too weakly, so the fluid had to compress more)."""
     dim = x.shape[1]
     for g in prange(src.shape[0]):
         s = src[g]
@@ -64,7 +69,11 @@ def refresh_ghosts(n, src, R, t, x, v, rho, p, c, h, mass, visc, pid, active):
             x[i, a] = xa
             v[i, a] = va
         rho[i] = rho[s]
-        p[i] = p[s]
+        ps = p[s]
+        if loaded[s]:
+            for a in range(dim):
+                ps += rho[s] * body[a] * (x[i, a] - x[s, a])
+        p[i] = ps
         c[i] = c[s]
         h[i] = h[s]
         mass[i] = mass[s]

@@ -130,7 +130,7 @@ class Simulation:
             boundaries.refresh_ghosts(self.st.n, self.g_src, self.g_R, self.g_t, self.x_all,
                                       self.v_all, self.rho_all, self.p_all, self.c_all,
                                       self.h_all, self.mass_all, self.visc_all, self.pid_all,
-                                      self.active_all)
+                                      self.active_all, self.body, self.st.loaded)
 
     # ---- time-dependent switches ---------------------------------------------------------
     def _update_windows(self, force=False):

@@ -26,26 +26,29 @@ DECKS = os.path.join(ROOT, "decks")
 
 # ------------------------------------------------------------------ smoothing-length options
 
-#: name -> (CSLH, HMIN, HMAX, DERIV); CSLH None keeps the deck's own CSLH (1.2 for Sod,
-#: 1.3 for the dam break and the tank). "DERIV=0" is each deck as shipped.
+#: name -> (CSLH, HMIN, HMAX, DERIV, SPHKERN); CSLH None keeps the deck's own CSLH (1.2 for
+#: Sod, 1.3 for the dam break and the tank). "DERIV=0" is each deck as shipped.
 H_OPTIONS = {
-    "const h": (None, 1.0, 1.0, 0),
-    "DERIV=0": (None, 0.2, 2.0, 0),
-    "DERIV=1": (None, 0.2, 2.0, 1),
-    "CSLH=1.05": (1.05, 0.2, 2.0, 0),
-    "CSLH=1.2": (1.2, 0.2, 2.0, 0),
-    "CSLH=1.3": (1.3, 0.2, 2.0, 0),
-    "CSLH=1.5": (1.5, 0.2, 2.0, 0),
-    # beyond the issue's list: the cubic spline's pairing regime, where accuracy falls
-    "CSLH=2.0": (2.0, 0.2, 2.0, 0),
+    "const h": (None, 1.0, 1.0, 0, 0),
+    "DERIV=0": (None, 0.2, 2.0, 0, 0),
+    "DERIV=1": (None, 0.2, 2.0, 1, 0),
+    "CSLH=1.05": (1.05, 0.2, 2.0, 0, 0),
+    "CSLH=1.2": (1.2, 0.2, 2.0, 0, 0),
+    "CSLH=1.3": (1.3, 0.2, 2.0, 0, 0),
+    "CSLH=1.5": (1.5, 0.2, 2.0, 0, 0),
+    # beyond the issue's list: the cubic spline's pairing regime, where accuracy falls,
+    # and the quintic spline (support 3h) at the cubic's reach of CSLH 1.5
+    "CSLH=2.0": (2.0, 0.2, 2.0, 0, 0),
+    "quintic CSLH=1.0": (1.0, 0.2, 2.0, 0, 1),
 }
 DEFAULT_CSLH = {"sod": 1.2, "dam": 1.3, "tank": 1.3}
 
 
 def h_option(name, case):
-    """(CSLH, HMIN, HMAX, DERIV) of an H_OPTIONS entry for a case ('sod', 'dam', 'tank')."""
-    cslh, hmin, hmax, deriv = H_OPTIONS[name or "DERIV=0"]
-    return (DEFAULT_CSLH[case] if cslh is None else cslh), hmin, hmax, deriv
+    """(CSLH, HMIN, HMAX, DERIV, SPHKERN) of an H_OPTIONS entry for a case ('sod', 'dam',
+    'tank')."""
+    cslh, hmin, hmax, deriv, kern = H_OPTIONS[name or "DERIV=0"]
+    return (DEFAULT_CSLH[case] if cslh is None else cslh), hmin, hmax, deriv, kern
 
 
 def distinct_options(case):
@@ -184,9 +187,9 @@ def sod_smoothed_deck(out_dir, nxl=200, nyl=8, sr=2, hopt="DERIV=0", width=1.0, 
     spacing (cols/sr on the right), each column its own part with RO and T0 taken from
     rho(x), p(x) = f_L + (f_R - f_L) / (1 + exp(-(x - 0.5) / (width dx))).
 
-    Used because the engine's continuity equation cannot start from the sharp 8:1 density
-    jump of decks/sod_2d.k (docs/validation.md). Written as out_dir/sod_2d.k."""
-    cslh, hmin, hmax, deriv = h_option(hopt, "sod")
+    A common SPH start, compared in docs/validation.md with the sharp jump of
+    decks/sod_2d.k. Written as out_dir/sod_2d.k."""
+    cslh, hmin, hmax, deriv, kern = h_option(hopt, "sod")
     dx = 0.5 / nxl
     hy = nyl * dx
     L, R = riemann.SOD_LEFT, riemann.SOD_RIGHT
@@ -215,7 +218,7 @@ def sod_smoothed_deck(out_dir, nxl=200, nyl=8, sr=2, hopt="DERIV=0", width=1.0, 
              "*CONTROL_SPH", f10(1, None, None, 2), f10(0, deriv),
              "*CONTROL_BULK_VISCOSITY", f10(beta, alpha),
              "*DATABASE_BINARY_D3PLOT", f10(endt / 2.0),
-             "*SECTION_SPH", f10(1, cslh, hmin, hmax)]
+             "*SECTION_SPH", f10(1, cslh, hmin, hmax, None, None, None, kern)]
     for k, (x0, nc, sp, rows, rho, e) in enumerate(boxes, start=1):
         lines += ["*PART", f"gas column group {k}", f10(k, 1, k, k),
                   "*MAT_NULL", f10(k, rho, 0.0, 0.0),
@@ -233,8 +236,8 @@ def sod_smoothed_deck(out_dir, nxl=200, nyl=8, sr=2, hopt="DERIV=0", width=1.0, 
 
 
 def sod_params(nxl, hopt="DERIV=0"):
-    cslh, hmin, hmax, deriv = h_option(hopt, "sod")
-    return {"NXL": nxl, "CSLH": cslh, "HMIN": hmin, "HMAX": hmax, "DERIV": deriv}
+    cslh, hmin, hmax, deriv, kern = h_option(hopt, "sod")
+    return {"NXL": nxl, "CSLH": cslh, "HMIN": hmin, "HMAX": hmax, "DERIV": deriv, "KERN": kern}
 
 
 def run_sod(out_dir, nxl=200, hopt="DERIV=0", extra=None, smoothed=None):
@@ -299,9 +302,9 @@ def dam_deck_variant(out_dir, hopt=None, dt_out=0.005):
             pending = None
             continue
         if pending == "*SECTION_SPH" and hopt is not None:
-            cslh, hmin, hmax, _ = h_option(hopt, "dam")
+            cslh, hmin, hmax, _, kern = h_option(hopt, "dam")
             secid = line[:10]
-            out.append(secid + f10(cslh, hmin, hmax) + line[40:])
+            out.append(secid + f10(cslh, hmin, hmax) + line[40:70].ljust(30) + f10(kern))
             pending = None
             continue
         if pending == "*CONTROL_SPH" and hopt is not None:
@@ -388,10 +391,10 @@ def tank_deck(nz=20, hopt=None, H=TANK_H, W=TANK_W, g=TANK_G, endtim=0.6, dampin
               c_factor=10.0):
     """A 2D water block H deep in a W wide tank with symmetry-plane walls, settled under
     gravity with *DAMPING_GLOBAL: the tests' tank with one of the smoothing-length options."""
-    cslh, hmin, hmax, deriv = h_option(hopt, "tank")
+    cslh, hmin, hmax, deriv, kern = h_option(hopt, "tank")
     return decks.tank_deck(dim=2, walls="symmetry", H=H, W=W, nz_per_h=nz, c_factor=c_factor,
                            endtim=endtim, damping=damping, dt_out=endtim / 3.0, cslh=cslh,
-                           hmin=hmin, hmax=hmax, deriv=deriv, g=g, rho0=TANK_RHO)
+                           hmin=hmin, hmax=hmax, deriv=deriv, g=g, rho0=TANK_RHO, sphkern=kern)
 
 
 @dataclass

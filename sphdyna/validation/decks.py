@@ -45,7 +45,8 @@ def element_lines(nid, pid, mass):
 
 def tank_deck(dim=2, walls="symmetry", H=0.5, W=1.0, D=0.5, nz_per_h=20, c_factor=10.0,
               endtim=0.6, damping=40.0, dt_out=0.1, cslh=1.3, hmin=0.2, hmax=2.0, g=9.81,
-              eos="murnaghan", layers=3, tssfac=0.9, deriv=0, rho0=1000.0, extra=""):
+              eos="murnaghan", layers=3, tssfac=0.9, deriv=0, rho0=1000.0, extra="",
+              sphkern=0):
     """A fluid block H deep in a W (x D) tank, settled under gravity with global damping.
 
     walls: 'symmetry' (*BOUNDARY_SPH_SYMMETRY_PLANE), 'rigid' (*RIGIDWALL_PLANAR) or
@@ -63,7 +64,7 @@ def tank_deck(dim=2, walls="symmetry", H=0.5, W=1.0, D=0.5, nz_per_h=20, c_facto
              "*CONTROL_BULK_VISCOSITY", f10(0.0, 0.02),
              "*DATABASE_BINARY_D3PLOT", f10(dt_out),
              "*PART", "water", f10(1, 1, 1, 1),
-             "*SECTION_SPH", f10(1, cslh, hmin, hmax),
+             "*SECTION_SPH", f10(1, cslh, hmin, hmax, None, None, None, sphkern or None),
              "*MAT_NULL", f10(1, rho0, -1.0e9, 0.0)]
     if eos == "murnaghan":
         lines += ["*EOS_MURNAGHAN", f10(1, 7.0, rho0 * c0 * c0 / 7.0)]
