@@ -76,20 +76,21 @@ def test_sod_l1_density(tmp_path):
 
 @pytest.mark.slow
 def test_sod_deck_as_written_runs(tmp_path):
+    # decks/sod_2d.k with its sharp 8:1 jump: measured L1(rho) 0.0143 at NXL = 200
     r = cases.run_sod(str(tmp_path / "sod"), nxl=200)
     assert r.run.ok, r.run.message
-    assert r.l1_rho < 0.03
+    assert r.l1_rho < 0.018, r.l1_rho
 
 
 @pytest.mark.slow
 def test_dam_break_front_against_koshizuka_oka(tmp_path):
-    # Measured at NX = 20 (800 particles): 12.0 % off Koshizuka & Oka, 12.3 % off Martin &
-    # Moyce over T <= 3 (12.5 % / 12.8 % at NX = 40: converged, the gap is model vs
-    # experiment, the front runs ahead). Peer: PySPH is 9.5 % off K&O. Threshold 14 %.
+    # Measured at NX = 20 (800 particles): 12.2 % off Koshizuka & Oka, 12.6 % off Martin &
+    # Moyce over T <= 3 (12.6 % / 13.0 % at NX = 40: converged, the gap is model vs
+    # experiment, the front runs ahead). Peer: PySPH is 9.5 % off K&O. Threshold 13.5 %.
     r = cases.run_dam(str(tmp_path / "dam"), nx=20)
     assert r.run.ok, r.run.message
     assert r.T.max() >= 3.0
-    assert r.err_ko < 0.14, r.err_ko
+    assert r.err_ko < 0.135, r.err_ko
     assert r.err_mm < 0.14, r.err_mm
     # before it reaches the far wall (Z = 4) the front only moves forward, and never faster
     # than the shallow-water (Ritter) limit dZ/dT = 2 (measured at most 1.5)
@@ -100,9 +101,13 @@ def test_dam_break_front_against_koshizuka_oka(tmp_path):
 
 
 @pytest.mark.slow
-def test_still_water_tank_hydrostatic_pressure(tmp_path):
-    # Measured RMS 0.36 % of rho g H at NZ = 20 (800 particles); the brief's bound is 1 %.
-    r = cases.run_tank(str(tmp_path / "tank"), nz=20)
+@pytest.mark.parametrize("hopt,dim,nz,limit", [
+    (None, 2, 20, 0.0045),                 # measured 0.38 % (cubic spline, CSLH 1.3)
+    ("quintic CSLH=1.0", 2, 20, 0.0027),   # measured 0.22 %; PySPH's tank: 0.34 %
+    (None, 3, 8, 0.0085),                  # measured 0.72 % (512 particles)
+])
+def test_still_water_tank_hydrostatic_pressure(tmp_path, hopt, dim, nz, limit):
+    r = cases.run_tank(str(tmp_path / "tank"), nz=nz, hopt=hopt, dim=dim)
     assert r.run.ok, r.run.message
-    assert r.rms < 0.01, r.rms
+    assert r.rms < limit, r.rms
     assert abs(r.Hs - cases.TANK_H) < 0.01 * cases.TANK_H

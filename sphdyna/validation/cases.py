@@ -41,7 +41,7 @@ H_OPTIONS = {
     "CSLH=2.0": (2.0, 0.2, 2.0, 0, 0),
     "quintic CSLH=1.0": (1.0, 0.2, 2.0, 0, 1),
 }
-DEFAULT_CSLH = {"sod": 1.2, "dam": 1.3, "tank": 1.3}
+DEFAULT_CSLH = {"sod": 1.2, "dam": 1.3, "tank": 1.3, "tank3d": 1.3}
 
 
 def h_option(name, case):
@@ -387,14 +387,21 @@ TANK_G = 9.81
 TANK_RHO = 1000.0
 
 
+TANK3_W = 0.5    # the 3D tank: W x W in plan, H deep
+
+
 def tank_deck(nz=20, hopt=None, H=TANK_H, W=TANK_W, g=TANK_G, endtim=0.6, damping=40.0,
-              c_factor=10.0):
-    """A 2D water block H deep in a W wide tank with symmetry-plane walls, settled under
-    gravity with *DAMPING_GLOBAL: the tests' tank with one of the smoothing-length options."""
+              c_factor=10.0, dim=2):
+    """A water block H deep in a W wide (2D) or TANK3_W x TANK3_W (3D) tank with
+    symmetry-plane walls, settled under gravity with *DAMPING_GLOBAL: the tests' tank with
+    one of the smoothing-length options."""
     cslh, hmin, hmax, deriv, kern = h_option(hopt, "tank")
-    return decks.tank_deck(dim=2, walls="symmetry", H=H, W=W, nz_per_h=nz, c_factor=c_factor,
-                           endtim=endtim, damping=damping, dt_out=endtim / 3.0, cslh=cslh,
-                           hmin=hmin, hmax=hmax, deriv=deriv, g=g, rho0=TANK_RHO, sphkern=kern)
+    if dim == 3:
+        W = TANK3_W
+    return decks.tank_deck(dim=dim, walls="symmetry", H=H, W=W, D=W, nz_per_h=nz,
+                           c_factor=c_factor, endtim=endtim, damping=damping,
+                           dt_out=endtim / 3.0, cslh=cslh, hmin=hmin, hmax=hmax, deriv=deriv,
+                           g=g, rho0=TANK_RHO, sphkern=kern)
 
 
 @dataclass
@@ -408,20 +415,21 @@ class TankResult:
     n: int = 0
 
 
-def run_tank(out_dir, nz=20, hopt=None):
-    """RMS of p - rho0 g (H_s - y) over all particles / (rho0 g H) at the end of settling.
+def run_tank(out_dir, nz=20, hopt=None, dim=2):
+    """RMS of p - rho0 g (H_s - y) over all particles / (rho0 g H) at the end of settling
+    (y: the vertical, z in 3D).
 
     H_s, the settled free surface, is the top particle row's mean y + dx/2."""
-    text, info = tank_deck(nz, hopt)
+    text, info = tank_deck(nz, hopt, dim=dim)
     os.makedirs(out_dir, exist_ok=True)
-    deck = os.path.join(out_dir, "tank_2d.k")
+    deck = os.path.join(out_dir, f"tank_{dim}d.k")
     with open(deck, "w") as fh:
         fh.write(text)
     res = TankResult(run_deck(deck, out_dir))
     if not res.run.ok or not res.run.states:
         return res
     pts, pd = read_state(res.run.states[-1][1])
-    y, p = pts[:, 1], pd["pressure"]
+    y, p = pts[:, info["up"]], pd["pressure"]
     dx = info["dx"]
     top = y > y.max() - 0.5 * dx
     res.Hs = float(y[top].mean() + 0.5 * dx)

@@ -30,6 +30,8 @@ CHART_CSV = os.path.join(IMG, "validation_chart.csv")
 SOD_NX, SOD_NX_OPT, SOD_NX_CHART = 400, 200, (100, 200, 400)
 DAM_NX, DAM_NX_OPT, DAM_NX_CHART = 40, 20, (10, 20, 30)
 TANK_NZ, TANK_NZ_OPT, TANK_NZ_CHART = 20, 20, (10, 20, 30)
+TANK3_NZ, TANK3_NZ_OPT, TANK3_NZ_CHART = 16, 12, (8, 12, 16)
+CASES = ("sod", "dam", "tank", "tank3d")
 
 
 def _plt():
@@ -107,19 +109,21 @@ def dam_cases(out):
     return runs, opts
 
 
-def tank_cases(out):
-    say("still-water tank ...")
-    main = cases.run_tank(os.path.join(out, f"tank_{TANK_NZ}"), nz=TANK_NZ)
-    say(f"  NZ={TANK_NZ}: RMS {pct(main.rms)} ({main.run.wall:.1f} s)")
+def tank_cases(out, dim=2):
+    nz, nz_opt = (TANK_NZ, TANK_NZ_OPT) if dim == 2 else (TANK3_NZ, TANK3_NZ_OPT)
+    case = "tank" if dim == 2 else "tank3d"
+    say(f"still-water tank, {dim}D ...")
+    main = cases.run_tank(os.path.join(out, f"{case}_{nz}"), nz=nz, dim=dim)
+    say(f"  NZ={nz}: RMS {pct(main.rms)} ({main.run.wall:.1f} s)")
     opts = {}
-    for name in cases.distinct_options("tank"):
-        if name == "DERIV=0" and TANK_NZ_OPT == TANK_NZ:
+    for name in cases.distinct_options(case):
+        if name == "DERIV=0" and nz_opt == nz:
             opts[name] = main
             continue
-        r = cases.run_tank(os.path.join(out, f"tank_{TANK_NZ_OPT}_{_tag(name)}"),
-                           nz=TANK_NZ_OPT, hopt=name)
+        r = cases.run_tank(os.path.join(out, f"{case}_{nz_opt}_{_tag(name)}"), nz=nz_opt,
+                           hopt=name, dim=dim)
         opts[name] = r
-        say(f"  {name:10s} NZ={TANK_NZ_OPT}: RMS {pct(r.rms)} ({r.run.wall:.1f} s) "
+        say(f"  {name:10s} NZ={nz_opt}: RMS {pct(r.rms)} ({r.run.wall:.1f} s) "
             f"{r.run.message if not r.run.ok else ''}")
     return main, opts
 
@@ -248,7 +252,7 @@ def plot_dam(runs, path):
     plt.close(fig)
 
 
-def plot_tank(res, path):
+def plot_tank(res, path, dim=2, nz=TANK_NZ):
     plt = _plt()
     H, g, rho0 = cases.TANK_H, cases.TANK_G, cases.TANK_RHO
     depth = (res.Hs - res.y) / H
@@ -256,13 +260,13 @@ def plot_tank(res, path):
     ax.plot(res.p / (rho0 * g * H), depth, ".", ms=3, color="tab:blue",
             label=f"sphdyna, every particle ({res.n})")
     d = np.linspace(0, depth.max(), 10)
-    ax.plot(d, d, "k-", lw=1.2, label="ρ g (H_s − y)")
+    ax.plot(d, d, "k-", lw=1.2, label="ρ g (H_s − y)" if dim == 2 else "ρ g (H_s − z)")
     ax.invert_yaxis()
     ax.set_xlabel("p / (ρ g H)")
-    ax.set_ylabel("depth (H_s − y) / H")
+    ax.set_ylabel("depth (H_s − y) / H" if dim == 2 else "depth (H_s − z) / H")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
-    ax.set_title(f"Still water, 2D, NZ = {TANK_NZ}: RMS error {100 * res.rms:.2f} % of ρgH",
+    ax.set_title(f"Still water, {dim}D, NZ = {nz}: RMS error {100 * res.rms:.2f} % of ρgH",
                  fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
@@ -275,7 +279,8 @@ def plot_tank(res, path):
 def chart_sweep(out):
     rows = []
     specs = [("sod", SOD_NX_CHART, "L1 density"), ("dam", DAM_NX_CHART, "mean rel. error vs K&O"),
-             ("tank", TANK_NZ_CHART, "RMS / (rho g H)")]
+             ("tank", TANK_NZ_CHART, "RMS / (rho g H)"),
+             ("tank3d", TANK3_NZ_CHART, "RMS / (rho g H)")]
     for case, resolutions, metric in specs:
         for nres in resolutions:
             for name in cases.distinct_options(case):
@@ -287,7 +292,7 @@ def chart_sweep(out):
                     r = cases.run_dam(d, nx=nres, hopt=name)
                     err = r.err_ko
                 else:
-                    r = cases.run_tank(d, nz=nres, hopt=name)
+                    r = cases.run_tank(d, nz=nres, hopt=name, dim=3 if case == "tank3d" else 2)
                     err = r.rms
                 rows.append(dict(case=case, resolution=nres, option=name, metric=metric,
                                  error=err, wall_s=r.run.wall, engine_s=r.run.engine_wall,
@@ -381,6 +386,19 @@ def plateau(res, lo_pad=0.02, hi_pad=0.02):
             (s.rho_l, s.u, s.p))
 
 
+def lattice_moment(kern, cslh):
+    """sum_j V_j x_j dW/dx over a unit square lattice at h = CSLH (2D): -1 for an exact
+    gradient of a linear field."""
+    from sphdyna.engine import kernels
+    reach = int(math.ceil(kernels.SUPPORT[kern] * cslh)) + 1
+    k = np.arange(-reach, reach + 1, dtype=float)
+    X, Y = np.meshgrid(k, k, indexing="ij")
+    r = np.hypot(X, Y).ravel()
+    xs = X.ravel()
+    return float(sum(x * x * kernels.dwdr_over_r(rr, cslh, 2, kern)
+                     for x, rr in zip(xs, r) if rr > 0))
+
+
 def hopt_paired(r):
     """The h-option tables' pairing column: the final paired % and whether the run warned."""
     if r.paired != r.paired:
@@ -390,7 +408,7 @@ def hopt_paired(r):
 
 def _cslh2_vs_deck(chart):
     out = []
-    for case in ("sod", "dam", "tank"):
+    for case in CASES:
         parts = []
         for res in sorted({r["resolution"] for r in chart if r["case"] == case}):
             pick = {r["option"]: r for r in chart
@@ -403,10 +421,11 @@ def _cslh2_vs_deck(chart):
     return out
 
 
-def write_page(path, sod, dam, tank, stab, chart, timings, total):
+def write_page(path, sod, dam, tank, tank3, stab, chart, timings, total):
     sod_main, sod_smooth, sod_opts = sod
     dam_runs, dam_opts = dam
     tank_main, tank_opts = tank
+    tank3_main, tank3_opts = tank3
     _, _, ko_src = cases.load_csv("dambreak_koshizuka_oka_1996.csv")
     _, _, mm_src = cases.load_csv("dambreak_martin_moyce_1952.csv")
     dmain = dam_runs[DAM_NX]
@@ -428,7 +447,15 @@ def write_page(path, sod, dam, tank, stab, chart, timings, total):
       f"{pct(dmain.err_ko)} (T ≤ 3) | NX = {DAM_NX}, {dmain.n} particles |")
     a(f"| | Martin & Moyce (1952) | {pct(dmain.err_mm)} | |")
     a(f"| still-water tank, 2D | ρ g (H_s − y) | RMS {100 * tank_main.rms:.2f} % of ρgH "
-      f"(max {100 * tank_main.max_err:.2f} %) | NZ = {TANK_NZ}, {tank_main.n} particles |")
+      f"(max {100 * tank_main.max_err:.2f} %), the deck's cubic spline at CSLH 1.3 | "
+      f"NZ = {TANK_NZ}, {tank_main.n} particles |")
+    q = tank_opts.get("quintic CSLH=1.0")
+    if q is not None and q.run.ok:
+        a(f"| | | RMS {100 * q.rms:.2f} % (max {100 * q.max_err:.2f} %), the quintic spline at "
+          f"CSLH 1.0 (PySPH's tank: 0.34 %) | NZ = {TANK_NZ_OPT} |")
+    a(f"| still-water tank, 3D | ρ g (H_s − z) | RMS {100 * tank3_main.rms:.2f} % of ρgH "
+      f"(max {100 * tank3_main.max_err:.2f} %), cubic spline, CSLH 1.3 | NZ = {TANK3_NZ}, "
+      f"{tank3_main.n} particles |")
     a("")
     # ---------------------------------------------------------------- Riemann
     a("## Exact Riemann solver")
@@ -549,14 +576,43 @@ def write_page(path, sod, dam, tank, stab, chart, timings, total):
     a("")
     a("![tank pressure](img/validation_tank.png)")
     a("")
-    a(f"Smoothing-length options at NZ = {TANK_NZ_OPT} (CSLH 1.3):")
+    a(f"Smoothing-length options at NZ = {TANK_NZ_OPT} (deck: cubic spline, CSLH 1.3):")
     a("")
     a("| h option | RMS / ρgH | max / ρgH | paired at the end | wall [s] |")
     a("|---|---|---|---|---|")
     for name, r in tank_opts.items():
         extra = "" if r.run.ok else f" ({r.run.message})"
-        a(f"| {name} | {pct(r.rms)}{extra} | {pct(r.max_err)} | {hopt_paired(r.run)} | "
-          f"{r.run.wall:.1f} |")
+        a(f"| {name} | {100 * r.rms:.2f} %{extra} | {100 * r.max_err:.2f} % | "
+          f"{hopt_paired(r.run)} | {r.run.wall:.1f} |")
+    a("")
+    mc = {c: lattice_moment(0, c) for c in (1.1, 1.2, 1.3)}
+    mq = [lattice_moment(1, c) for c in (0.9, 1.0, 1.1, 1.2, 1.3)]
+    a("Where the error sits, and why the kernel matters more than h here: with the cubic "
+      "spline the pressure is short of hydrostatic by up to 0.5 % of ρgH through the "
+      "depth, because on a square lattice at CSLH 1.3 the cubic's gradient sum "
+      f"Σ_j V_j x_j ∂W/∂x is {mc[1.3]:.4f} instead of −1 (the pressure gradient is read "
+      f"{100 * abs(mc[1.3] + 1):.1f} % too steep; at CSLH 1.1 it is {mc[1.1]:.4f}, at 1.2 "
+      f"{mc[1.2]:.4f}). The quintic spline's sum is within "
+      f"{100 * max(abs(m + 1) for m in mq):.2f} % of −1 for CSLH 0.9 to 1.3. The mirror ghosts below the floor carry the hydrostatic pressure of "
+      "where they sit, p_g = p + ρ g (2 y) (docs/theory.md): mirroring p alone put the "
+      "bottom rows 0.5-1.4 % above hydrostatic.")
+    a("")
+    a("### 3D")
+    a("")
+    a(f"The same water, H = {cases.TANK_H} m deep in a {cases.TANK3_W} × {cases.TANK3_W} m "
+      "tank with five symmetry planes (floor and four sides; corners by ghosts of ghosts), "
+      "the same settling and measure, z up.")
+    a("")
+    a("![3D tank pressure](img/validation_tank3d.png)")
+    a("")
+    a(f"Smoothing-length options at NZ = {TANK3_NZ_OPT} (deck: cubic spline, CSLH 1.3):")
+    a("")
+    a("| h option | RMS / ρgH | max / ρgH | paired at the end | wall [s] |")
+    a("|---|---|---|---|---|")
+    for name, r in tank3_opts.items():
+        extra = "" if r.run.ok else f" ({r.run.message})"
+        a(f"| {name} | {100 * r.rms:.2f} %{extra} | {100 * r.max_err:.2f} % | "
+          f"{hopt_paired(r.run)} | {r.run.wall:.1f} |")
     a("")
     # ---------------------------------------------------------------- chart
     a("## Speed against accuracy")
@@ -564,11 +620,13 @@ def write_page(path, sod, dam, tank, stab, chart, timings, total):
     if chart:
         a("`make chart` (`python -m sphdyna.validation.run --chart`): each case at three "
           "resolutions (Sod NXL " + ", ".join(map(str, SOD_NX_CHART)) + "; dam break NX "
-          + ", ".join(map(str, DAM_NX_CHART)) + "; tank NZ " + ", ".join(map(str, TANK_NZ_CHART))
-          + ") × the h options; engine loop time (one thread) against the error. Numbers: "
+          + ", ".join(map(str, DAM_NX_CHART)) + "; 2D tank NZ "
+          + ", ".join(map(str, TANK_NZ_CHART)) + "; 3D tank NZ "
+          + ", ".join(map(str, TANK3_NZ_CHART)) + ") × the h options; engine loop time (one thread) against the error. Numbers: "
           "`docs/img/validation_chart.csv`.")
         a("")
-        for case, label in (("sod", "Sod"), ("dam", "dam break"), ("tank", "tank")):
+        for case, label in (("sod", "Sod"), ("dam", "dam break"), ("tank", "2D tank"),
+                            ("tank3d", "3D tank")):
             a(f"![{label} chart](img/validation_chart_{case}.png)")
             a("")
         dam_by_res = {}
@@ -590,7 +648,7 @@ def write_page(path, sod, dam, tank, stab, chart, timings, total):
             a("")
             L[-1] += ("A red × marks a run that warned of pairing: " + "; ".join(
                 f"{case} {sum(r['case'] == case for r in warned)} of "
-                f"{sum(r['case'] == case for r in chart)}" for case in ("sod", "dam", "tank"))
+                f"{sum(r['case'] == case for r in chart)}" for case in CASES)
                 + " runs. In Sod it is the compressed gas behind the shock (see *Sod*), in the "
                 "dam break the splash after the impact on the far wall.")
         a("")
@@ -598,7 +656,7 @@ def write_page(path, sod, dam, tank, stab, chart, timings, total):
         a("")
         a("| case | h option | resolution | error | engine time [s] |")
         a("|---|---|---|---|---|")
-        for case in ("sod", "dam", "tank"):
+        for case in CASES:
             for r in pareto([r for r in chart if r["case"] == case]):
                 a(f"| {case} | {r['option']} | {r['resolution']} | {r['error']:.4g} | "
                   f"{r['engine_s']:.2f} |")
@@ -702,6 +760,9 @@ def main(argv=None):
     tank = tank_cases(args.out)
     timings["tank"] = time.perf_counter() - t0
     t0 = time.perf_counter()
+    tank3 = tank_cases(args.out, dim=3)
+    timings["tank, 3D"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
     stab = stability_cases(args.out)
     timings["stability"] = time.perf_counter() - t0
     plot_pairing(stab["pairing"], os.path.join(IMG, "validation_pairing.png"))
@@ -710,6 +771,8 @@ def main(argv=None):
     plot_dam(dam[0], os.path.join(IMG, "validation_dambreak.png"))
     if tank[0].y is not None:
         plot_tank(tank[0], os.path.join(IMG, "validation_tank.png"))
+    if tank3[0].y is not None:
+        plot_tank(tank3[0], os.path.join(IMG, "validation_tank3d.png"), dim=3, nz=TANK3_NZ)
     if args.chart:
         t0 = time.perf_counter()
         say("speed/accuracy sweep ...")
@@ -719,11 +782,12 @@ def main(argv=None):
     if chart:
         for case, title in (("sod", "Sod shock tube: L1 density error"),
                             ("dam", "2D dam break: surge-front error vs Koshizuka & Oka"),
-                            ("tank", "still-water tank: RMS pressure error / ρgH")):
+                            ("tank", "still-water tank, 2D: RMS pressure error / ρgH"),
+                            ("tank3d", "still-water tank, 3D: RMS pressure error / ρgH")):
             plot_chart(chart, case, title, os.path.join(IMG, f"validation_chart_{case}.png"))
     total = time.perf_counter() - t_all
-    write_page(os.path.join(DOCS, "validation.md"), sod, dam, tank, stab, chart, timings,
-               total)
+    write_page(os.path.join(DOCS, "validation.md"), sod, dam, tank, tank3, stab, chart,
+               timings, total)
     say(f"wrote docs/validation.md ({total:.0f} s)")
     return 0
 
