@@ -37,21 +37,35 @@ def pack(m, x, v, mass, rho, p, c, h, visc, out):
         out[i, PVISC] = visc[i]
 
 
+# Per-row sums the pair pass accumulates: acceleration (3), the continuity sum, the density
+# diffusion sum, the energy rate and the neighbour count.
+NACC = 7
+
+
 @njit(cache=True, parallel=True, fastmath=True)
 def pair_pass(n, start, nbr, P, dim, pid, active, all_active, supp, kern,
               alpha, beta, with_av, with_visc, with_energy, cross_parts,
-              delta, diffuse, rho0, c0sq, body, qpk,
+              delta, diffuse, rho0, c0sq, body, qpk, buf,
               acc, drho, de, divv, nnb):
-    """P: the packed state of rows 0..n+ghosts-1 (see ``pack``)."""
-    for i in prange(n):
-        ax = 0.0
-        ay = 0.0
-        az = 0.0
-        dr = 0.0
-        dei = 0.0
-        cnt = 0
-        ddiff = 0.0
-        if all_active or active[i]:
+    """P: the packed state of rows 0..n+ghosts-1 (see ``pack``).
+
+    Each pair of real particles is evaluated once, from its lower row, and added to both
+    rows (every term is symmetric or antisymmetric in i, j); a ghost pair only to its real
+    row. Rows are split into buf.shape[0] contiguous blocks, one per thread, and each block
+    adds into its own slice of buf (n x NACC), so no two threads write the same memory;
+    the slices are summed at the end. Half the kernel evaluations of a full list, and
+    momentum is conserved to rounding."""
+    nblk = buf.shape[0]
+    for b in prange(nblk):
+        B = buf[b]
+        for i in range(n):
+            for a in range(NACC):
+                B[i, a] = 0.0
+        lo = b * n // nblk
+        hi = (b + 1) * n // nblk
+        for i in range(lo, hi):
+            if not (all_active or active[i]):
+                continue
             xi = P[i, PX]
             yi = P[i, PX + 1]
             zi = P[i, PX + 2]
@@ -59,14 +73,27 @@ def pair_pass(n, start, nbr, P, dim, pid, active, all_active, supp, kern,
             vyi = P[i, PV + 1]
             vzi = P[i, PV + 2]
             rhoi = P[i, PRHO]
+            vi = P[i, PVOL]
+            mi = vi * rhoi
             pri = P[i, PPR]
-            hi = P[i, PH]
+            hi_ = P[i, PH]
             ci = P[i, PC]
             visci = P[i, PVISC]
+            difi = diffuse[i]
             # hydrostatic density step per unit length along gravity (Fourtakas et al. 2019)
-            hyd = rho0[i] / c0sq[i] if diffuse[i] else 0.0
+            hydi = rho0[i] / c0sq[i] if difi else 0.0
+            ax = 0.0
+            ay = 0.0
+            az = 0.0
+            dr = 0.0
+            dd = 0.0
+            dei = 0.0
+            cnt = 0
             for k in range(start[i], start[i + 1]):
                 j = nbr[k]
+                real = j < n
+                if real and j <= i:
+                    continue
                 if not all_active and not active[j]:
                     continue
                 if not cross_parts and pid[j] != pid[i]:
@@ -75,14 +102,13 @@ def pair_pass(n, start, nbr, P, dim, pid, active, all_active, supp, kern,
                 ry = yi - P[j, PX + 1]
                 rz = zi - P[j, PX + 2]
                 r2 = rx * rx + ry * ry + rz * rz
-                hij = 0.5 * (hi + P[j, PH])
+                hij = 0.5 * (hi_ + P[j, PH])
                 rs = supp * hij
                 if r2 >= rs * rs or r2 == 0.0:
                     continue
-                cnt += 1
                 r = np.sqrt(r2)
                 # grad_i W = fr * (x_i - x_j); the default cubic spline takes the inlined path
-                if j >= n and r < qpk * hij:
+                if not real and r < qpk * hij:
                     # a mirror ghost nearer than the gradient's peak pushes with the peak's
                     # strength (Thomas & Couchman 1992 for wall pairs only): the true
                     # gradient fades to zero as a particle reaches its wall, and particles
@@ -103,48 +129,86 @@ def pair_pass(n, start, nbr, P, dim, pid, active, all_active, supp, kern,
                 vj = P[j, PVOL]
                 rhoj = P[j, PRHO]
                 mj = vj * rhoj
+                inv = 1.0 / (r2 + 0.01 * hij * hij)
+                rg = (rx * gx + ry * gy + rz * gz) * inv
                 # rho_i sum_j V_j v_ij . grad W: weighting by volume rather than mass keeps
                 # the rate right across a density jump (an 8:1 shock tube)
                 dr += vj * vdotg
-                if diffuse[i] and j < n:
-                    # delta-SPH density diffusion (Molteni & Colagrossi 2009) on the density
-                    # minus its hydrostatic part, so a fluid at rest under gravity stays put;
-                    # a ghost mirrors its source's density, not the hydrostatic one, so
-                    # ghosts take no part
-                    bx = body[0] * rx + body[1] * ry + (body[2] * rz if dim == 3 else 0.0)
-                    drt = (rhoj - rhoi) + hyd * bx
-                    ddiff += vj * drt * (rx * gx + ry * gy + rz * gz) \
-                        / (r2 + 0.01 * hij * hij) * hij * 0.5 * (ci + P[j, PC])
                 fp = pri + P[j, PPR]
                 if with_av:
                     vr = vx * rx + vy * ry + vz * rz
                     if vr < 0.0:
-                        muij = hij * vr / (r2 + 0.01 * hij * hij)
+                        muij = hij * vr * inv
                         fp += (-alpha * 0.5 * (ci + P[j, PC]) * muij + beta * muij * muij) \
-                            / (0.5 * (rhoi + rhoj))
+                            * 2.0 / (rhoi + rhoj)
                 ax -= mj * fp * gx
                 ay -= mj * fp * gy
                 az -= mj * fp * gz
                 if with_energy:
                     dei += 0.5 * mj * fp * vdotg
+                fv = 0.0
                 if with_visc:
                     # Morris et al. (1997) laminar viscosity; visc is the dynamic viscosity MU
-                    fv = mj * (visci + P[j, PVISC]) * (rx * gx + ry * gy + rz * gz) \
-                        / (rhoi * rhoj * (r2 + 0.01 * hij * hij))
-                    ax += fv * vx
-                    ay += fv * vy
-                    az += fv * vz
+                    fv = (visci + P[j, PVISC]) * rg / (rhoi * rhoj)
+                    ax += mj * fv * vx
+                    ay += mj * fv * vy
+                    az += mj * fv * vz
                     if with_energy:
-                        dei -= 0.5 * fv * (vx * vx + vy * vy + vz * vz)
-        acc[i, 0] = ax
-        acc[i, 1] = ay
+                        dei -= 0.5 * mj * fv * (vx * vx + vy * vy + vz * vz)
+                cnt += 1
+                if real:
+                    # delta-SPH density diffusion (Molteni & Colagrossi 2009) on the density
+                    # minus its hydrostatic part, so a fluid at rest under gravity stays put;
+                    # ghosts mirror their source's density, not the hydrostatic one, so
+                    # they take no part
+                    if difi or diffuse[j]:
+                        bx = body[0] * rx + body[1] * ry + (body[2] * rz if dim == 3 else 0.0)
+                        cc = rg * hij * 0.5 * (ci + P[j, PC])
+                        if difi:
+                            dd += vj * ((rhoj - rhoi) + hydi * bx) * cc
+                        if diffuse[j]:
+                            hydj = rho0[j] / c0sq[j]
+                            B[j, 4] += vi * ((rhoi - rhoj) - hydj * bx) * cc
+                    B[j, 0] += mi * fp * gx - mi * fv * vx
+                    B[j, 1] += mi * fp * gy - mi * fv * vy
+                    B[j, 2] += mi * fp * gz - mi * fv * vz
+                    B[j, 3] += vi * vdotg
+                    if with_energy:
+                        B[j, 5] += 0.5 * mi * fp * vdotg \
+                            - 0.5 * mi * fv * (vx * vx + vy * vy + vz * vz)
+                    B[j, 6] += 1.0
+            B[i, 0] += ax
+            B[i, 1] += ay
+            B[i, 2] += az
+            B[i, 3] += dr
+            B[i, 4] += dd
+            B[i, 5] += dei
+            B[i, 6] += cnt
+    for i in prange(n):
+        s0 = 0.0
+        s1 = 0.0
+        s2 = 0.0
+        s3 = 0.0
+        s4 = 0.0
+        s5 = 0.0
+        s6 = 0.0
+        for b in range(nblk):
+            s0 += buf[b, i, 0]
+            s1 += buf[b, i, 1]
+            s2 += buf[b, i, 2]
+            s3 += buf[b, i, 3]
+            s4 += buf[b, i, 4]
+            s5 += buf[b, i, 5]
+            s6 += buf[b, i, 6]
+        acc[i, 0] = s0
+        acc[i, 1] = s1
         if dim == 3:
-            acc[i, 2] = az
-        drho[i] = P[i, PRHO] * dr - 2.0 * delta * ddiff
+            acc[i, 2] = s2
+        drho[i] = P[i, PRHO] * s3 - 2.0 * delta * s4
         # the continuity form, so h and rho stay consistent: h ~ (m/rho)^(1/d)
-        divv[i] = -dr
-        de[i] = dei
-        nnb[i] = cnt
+        divv[i] = -s3
+        de[i] = s5
+        nnb[i] = int(s6 + 0.5)
 
 
 @njit(cache=True, parallel=True, fastmath=True)

@@ -15,6 +15,7 @@ import numpy as np
 from . import boundaries, forces, grid, integrate, kernels, monitor, smoothing
 from .eos import update_pressure
 from .errors import RunError
+import numba
 from numba import njit, prange
 
 # The neighbour list's margin, a fraction of the largest reach, per dimension; the list is
@@ -62,6 +63,7 @@ class Simulation:
         self.body3 = np.zeros(3)
         self.q_peak = float(kernels.Q_PEAK[cfg.kern])
         self.packed = np.empty((0, forces.NPACK))
+        self._buf = np.empty((0, 0, forces.NACC))
         self._update_windows(force=True)
         self._update_loads()
         self._rebuild()
@@ -166,8 +168,15 @@ class Simulation:
                          self.active_all, bool(self.active_all.all()), cfg.supp, cfg.kern,
                          cfg.alpha, cfg.beta, cfg.with_av, cfg.with_visc, cfg.with_energy,
                          cfg.cross_parts, cfg.delta, st.diffuse, st.rho0, st.c0sq, self.body3,
-                         self.q_peak, self.acc, self.drho, self.de, self.divv, self.nnb)
+                         self.q_peak, self._pair_buffer(n), self.acc, self.drho, self.de, self.divv, self.nnb)
         self.timers["pairs"] += time.perf_counter() - t0
+
+    def _pair_buffer(self, n):
+        """One block of per-row sums per thread (forces.pair_pass)."""
+        blocks = max(1, min(numba.get_num_threads(), n // 64 or 1))
+        if self._buf.shape[:2] != (blocks, n):
+            self._buf = np.empty((blocks, n, forces.NACC))
+        return self._buf
 
     def stable_dt(self):
         cfg, st = self.cfg, self.st
