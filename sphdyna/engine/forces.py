@@ -2,7 +2,9 @@
 
 Rows 0..n-1 are the particles that move; columns may also be ghost particles (index >= n),
 whose state the boundaries module has copied from their sources. The list is a full list
-(i->j and j->i), so every row is independent and the sweep runs in parallel without atomics.
+(i->j and j->i); the pair pass evaluates each real pair once, from its lower row, and adds
+it to both rows in a per-thread block of sums, so the sweep runs in parallel without
+atomics (strain_rate, output only, still walks every row whole).
 The flags are loop-invariant, so a term a scene does not ask for is a branch that is never
 taken; dim is the array's width, and the z terms exist only when dim == 3.
 Formulas: docs/theory.md.
