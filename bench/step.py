@@ -101,6 +101,7 @@ def measure(dim, n_target, steps=40, resort_every=None):
             sim.step(sim.stable_dt())
         wall = (time.perf_counter() - t0) / steps
         series = PvdSeries(os.path.join(tmp, "out"), "b")
+        sim.point_data()  # load the output kernels first: a state costs its work, not a compile
         t1 = time.perf_counter()
         series.add(sim.t, st.x, sim.point_data())
         t_out = time.perf_counter() - t1

@@ -111,3 +111,26 @@ def test_still_water_tank_hydrostatic_pressure(tmp_path, hopt, dim, nz, limit):
     assert r.run.ok, r.run.message
     assert r.rms < limit, r.rms
     assert abs(r.Hs - cases.TANK_H) < 0.01 * cases.TANK_H
+
+
+@pytest.mark.slow
+def test_dam_break_with_wall_particles(tmp_path):
+    """decks/dam_break_2d_wall_particles.k: measured 4.2 % off K&O at NX = 10 (10.6 % with
+    the symmetry planes of dam_break_2d.k: the fixed particles' artificial viscosity acts as
+    a floor friction); the walls hold the water and stay where they are."""
+    r = cases.run_dam(str(tmp_path / "dam"), nx=10, deck=cases.DAM_WALL_DECK)
+    assert r.run.ok, r.run.message
+    assert r.n == 200
+    assert r.err_ko < 0.055, r.err_ko
+    first, last = cases.read_state(r.run.states[0][1]), cases.read_state(r.run.states[-1][1])
+    wall0 = first[1]["part_id"] == 2
+    wall1 = last[1]["part_id"] == 2
+    order0 = np.argsort(first[1]["node_id"][wall0])
+    order1 = np.argsort(last[1]["node_id"][wall1])
+    assert np.array_equal(first[0][wall0][order0], last[0][wall1][order1])
+    # a dynamic boundary holds the water but lets a few particles sink into its first
+    # layer (measured: 0.44 dx at NX = 10, 0.45 dx at NX = 20, at the left wall)
+    water = last[0][last[1]["part_id"] == 1]
+    dx = cases.DAM_L / 10
+    assert water[:, 0].min() > -0.5 * dx and water[:, 0].max() < 4 * cases.DAM_L + 0.5 * dx
+    assert water[:, 1].min() > 0.0

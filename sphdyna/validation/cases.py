@@ -41,7 +41,7 @@ H_OPTIONS = {
     "CSLH=2.0": (2.0, 0.2, 2.0, 0, 0),
     "quintic CSLH=1.0": (1.0, 0.2, 2.0, 0, 1),
 }
-DEFAULT_CSLH = {"sod": 1.2, "dam": 1.3, "tank": 1.3, "tank3d": 1.3}
+DEFAULT_CSLH = {"sod": 1.2, "dam": 1.3, "damwall": 1.3, "tank": 1.3, "tank3d": 1.3}
 
 
 def h_option(name, case):
@@ -275,17 +275,18 @@ def run_sod(out_dir, nxl=200, hopt="DERIV=0", extra=None, smoothed=None):
 # ------------------------------------------------------------------ 2D dam break
 
 DAM_DECK = os.path.join(DECKS, "dam_break_2d.k")
+DAM_WALL_DECK = os.path.join(DECKS, "dam_break_2d_wall_particles.k")
 DAM_L = 0.146
 DAM_G = 9.81
 DAM_TSCALE = math.sqrt(2.0 * DAM_G / DAM_L)   # T = t sqrt(2 g / L)
 DAM_TMAX = 3.0                                # the error is measured over T <= 3
 
 
-def dam_deck_variant(out_dir, hopt=None, dt_out=0.005):
+def dam_deck_variant(out_dir, hopt=None, dt_out=0.005, deck=DAM_DECK):
     """decks/dam_break_2d.k with only the output interval (and the h option) changed.
 
     Returns the path of the copy, written as out_dir/dam_break_2d.k (same stem)."""
-    with open(DAM_DECK) as fh:
+    with open(deck) as fh:
         lines = fh.read().splitlines()
     out, pending = [], None
     for line in lines:
@@ -316,7 +317,7 @@ def dam_deck_variant(out_dir, hopt=None, dt_out=0.005):
         pending = None if pending in ("*DATABASE_BINARY_D3PLOT", "*SECTION_SPH",
                                       "*CONTROL_SPH") else pending
     os.makedirs(out_dir, exist_ok=True)
-    path = os.path.join(out_dir, "dam_break_2d.k")
+    path = os.path.join(out_dir, os.path.basename(deck))
     with open(path, "w") as fh:
         fh.write("\n".join(out) + "\n")
     return path
@@ -360,14 +361,17 @@ def front_error(T, Z, Tref, Zref, tmax=DAM_TMAX):
     return float(np.mean(np.abs(Zs - Zref[sel]) / Zref[sel]))
 
 
-def run_dam(out_dir, nx=40, hopt=None, end_time=0.3, dt_out=0.005):
-    deck = dam_deck_variant(out_dir, hopt, dt_out)
+def run_dam(out_dir, nx=40, hopt=None, end_time=0.3, dt_out=0.005, deck=DAM_DECK):
+    """The surge front of a dam-break deck (part 1 is the water; any other part, such as
+    wall particles, is left out) against both experiments."""
+    deck = dam_deck_variant(out_dir, hopt, dt_out, deck)
     res = DamResult(run_deck(deck, out_dir, {"NX": nx}, end_time=end_time))
     if not res.run.states:
         return res
     Ts, Zs = [], []
     for t, path in res.run.states:
-        pts, _ = read_state(path)
+        pts, pd = read_state(path)
+        pts = pts[pd["part_id"] == 1]
         res.n = pts.shape[0]
         Ts.append(t * DAM_TSCALE)
         Zs.append(surge_front(pts, nx) / DAM_L)

@@ -29,9 +29,10 @@ CHART_CSV = os.path.join(IMG, "validation_chart.csv")
 # resolutions: the figures, the h-option table, and the chart sweep
 SOD_NX, SOD_NX_OPT, SOD_NX_CHART = 400, 200, (100, 200, 400)
 DAM_NX, DAM_NX_OPT, DAM_NX_CHART = 40, 20, (10, 20, 30)
+DAM_WALL_NX = (10, 20, 40)      # decks/dam_break_2d_wall_particles.k
 TANK_NZ, TANK_NZ_OPT, TANK_NZ_CHART = 20, 20, (10, 20, 30)
 TANK3_NZ, TANK3_NZ_OPT, TANK3_NZ_CHART = 16, 12, (8, 12, 16)
-CASES = ("sod", "dam", "tank", "tank3d")
+CASES = ("sod", "dam", "damwall", "tank", "tank3d")
 
 
 def _plt():
@@ -106,7 +107,13 @@ def dam_cases(out):
         opts[name] = r
         say(f"  {name:10s} NX={DAM_NX_OPT}: vs K&O {pct(r.err_ko)} ({r.run.wall:.1f} s) "
             f"{r.run.message if not r.run.ok else ''}")
-    return runs, opts
+    walls = {}
+    for nx in DAM_WALL_NX:
+        r = cases.run_dam(os.path.join(out, f"damwall_{nx}"), nx=nx, deck=cases.DAM_WALL_DECK)
+        walls[nx] = r
+        say(f"  wall particles NX={nx}: vs K&O {pct(r.err_ko)}, vs M&M {pct(r.err_mm)} "
+            f"({r.run.wall:.1f} s)")
+    return runs, opts, walls
 
 
 def tank_cases(out, dim=2):
@@ -224,7 +231,7 @@ def plot_sod(res, path):
     plt.close(fig)
 
 
-def plot_dam(runs, path):
+def plot_dam(runs, walls, path):
     plt = _plt()
     Tk, Zk, _ = cases.load_csv("dambreak_koshizuka_oka_1996.csv")
     Tm, Zm, _ = cases.load_csv("dambreak_martin_moyce_1952.csv")
@@ -233,7 +240,12 @@ def plot_dam(runs, path):
     for k, (nx, r) in enumerate(sorted(runs.items())):
         if r.T is not None:
             ax.plot(r.T, r.Z, styles[k % 3], color="tab:blue",
-                    label=f"sphdyna NX = {nx} ({r.n} particles): {pct(r.err_ko)} off K&O")
+                    label=f"symmetry-plane walls, NX = {nx} ({r.n} particles): "
+                          f"{pct(r.err_ko)} off K&O")
+    for k, (nx, r) in enumerate(sorted(walls.items())):
+        if r.T is not None:
+            ax.plot(r.T, r.Z, styles[k % 3], color="tab:orange",
+                    label=f"wall particles, NX = {nx}: {pct(r.err_ko)} off K&O")
     ax.plot(Tk, Zk, "s", mfc="none", color="tab:red", label="Koshizuka & Oka (1996)")
     ax.plot(Tm, Zm, "o", mfc="none", color="tab:green", label="Martin & Moyce (1952), n² = 2")
     ax.axvline(cases.DAM_TMAX, color="0.6", lw=0.8)
@@ -279,6 +291,7 @@ def plot_tank(res, path, dim=2, nz=TANK_NZ):
 def chart_sweep(out):
     rows = []
     specs = [("sod", SOD_NX_CHART, "L1 density"), ("dam", DAM_NX_CHART, "mean rel. error vs K&O"),
+             ("damwall", DAM_NX_CHART, "mean rel. error vs K&O"),
              ("tank", TANK_NZ_CHART, "RMS / (rho g H)"),
              ("tank3d", TANK3_NZ_CHART, "RMS / (rho g H)")]
     for case, resolutions, metric in specs:
@@ -288,8 +301,10 @@ def chart_sweep(out):
                 if case == "sod":
                     r = cases.run_sod(d, nxl=nres, hopt=name)
                     err = r.l1_rho
-                elif case == "dam":
-                    r = cases.run_dam(d, nx=nres, hopt=name)
+                elif case in ("dam", "damwall"):
+                    r = cases.run_dam(d, nx=nres, hopt=name,
+                                      deck=cases.DAM_WALL_DECK if case == "damwall"
+                                      else cases.DAM_DECK)
                     err = r.err_ko
                 else:
                     r = cases.run_tank(d, nz=nres, hopt=name, dim=3 if case == "tank3d" else 2)
@@ -407,23 +422,28 @@ def hopt_paired(r):
 
 
 def _cslh2_vs_deck(chart):
+    """Per case: CSLH = 2.0 against the deck's own CSLH at each resolution, and whether its
+    error is higher at every one of them."""
     out = []
     for case in CASES:
-        parts = []
+        parts, worse = [], []
         for res in sorted({r["resolution"] for r in chart if r["case"] == case}):
             pick = {r["option"]: r for r in chart
                     if r["case"] == case and r["resolution"] == res and r["ok"]}
             if "CSLH=2.0" in pick and "DERIV=0" in pick:
                 big, own = pick["CSLH=2.0"], pick["DERIV=0"]
                 parts.append(f"{big['error']:.3g} against {own['error']:.3g} at {res}")
+                worse.append(big["error"] > own["error"])
         if parts:
-            out.append(f"{case} " + ", ".join(parts))
+            verdict = ("worse at every resolution" if all(worse) else
+                       "better at every resolution" if not any(worse) else "mixed")
+            out.append(f"{case} {', '.join(parts)} ({verdict})")
     return out
 
 
 def write_page(path, sod, dam, tank, tank3, stab, chart, timings, total):
     sod_main, sod_smooth, sod_opts = sod
-    dam_runs, dam_opts = dam
+    dam_runs, dam_opts, dam_walls = dam
     tank_main, tank_opts = tank
     tank3_main, tank3_opts = tank3
     _, _, ko_src = cases.load_csv("dambreak_koshizuka_oka_1996.csv")
@@ -446,6 +466,12 @@ def write_page(path, sod, dam, tank, tank3, stab, chart, timings, total):
     a(f"| 2D dam break, surge front | Koshizuka & Oka (1996) | mean relative error "
       f"{pct(dmain.err_ko)} (T ≤ 3) | NX = {DAM_NX}, {dmain.n} particles |")
     a(f"| | Martin & Moyce (1952) | {pct(dmain.err_mm)} | |")
+    wmain = dam_walls.get(max(dam_walls)) if dam_walls else None
+    if wmain is not None:
+        a("| 2D dam break, wall particles | Koshizuka & Oka / Martin & Moyce | "
+          + ", ".join(f"{pct(r.err_ko)} / {pct(r.err_mm)} at NX = {nx}"
+                      for nx, r in sorted(dam_walls.items()))
+          + " (PySPH: 9.5 % off K&O) | `decks/dam_break_2d_wall_particles.k` |")
     a(f"| still-water tank, 2D | ρ g (H_s − y) | RMS {100 * tank_main.rms:.2f} % of ρgH "
       f"(max {100 * tank_main.max_err:.2f} %), the deck's cubic spline at CSLH 1.3 | "
       f"NZ = {TANK_NZ}, {tank_main.n} particles |")
@@ -556,6 +582,26 @@ def write_page(path, sod, dam, tank, tank3, stab, chart, timings, total):
       "the shallow-water (Ritter) limit being 2. It reaches the far wall (Z = 4) at T ≈ 3, "
       "so the T ≤ 3 window is the whole run-out.")
     a("")
+    if dam_walls:
+        a("**Walls of fixed particles** (`decks/dam_break_2d_wall_particles.k`: the same "
+          "column, tank and physics, with 3 layers of SPC-fixed SPH particles instead of the "
+          "symmetry planes: the dynamic boundary of DualSPHysics and PySPH's dam break):")
+        a("")
+        a("| NX | water particles | vs Koshizuka & Oka | vs Martin & Moyce | paired at the end "
+          "| wall [s] |")
+        a("|---|---|---|---|---|---|")
+        for nx, r in sorted(dam_walls.items()):
+            a(f"| {nx} | {r.n} | {pct(r.err_ko)} | {pct(r.err_mm)} | {hopt_paired(r.run)} | "
+              f"{r.run.wall:.1f} |")
+        a("")
+        a("The fixed particles never move, so the artificial viscosity between them and the "
+          "water acts as a floor friction and the front is slower, closer to the "
+          "experiments. That friction is numerical, of the size α h c: it weakens as the "
+          "resolution grows and the front tends to the free-slip result above. PySPH's dam "
+          "break (9.5 % off K&O) also uses wall particles. The free-slip figure is the "
+          "converged answer of the model; neither wall model resolves the experiments' "
+          "boundary layer.")
+        a("")
     a(f"Smoothing-length options at NX = {DAM_NX_OPT} (deck CSLH 1.3):")
     a("")
     a("| h option | vs K&O | vs M&M | paired at the end | wall [s] |")
@@ -619,13 +665,14 @@ def write_page(path, sod, dam, tank, tank3, stab, chart, timings, total):
     a("")
     if chart:
         a("`make chart` (`python -m sphdyna.validation.run --chart`): each case at three "
-          "resolutions (Sod NXL " + ", ".join(map(str, SOD_NX_CHART)) + "; dam break NX "
+          "resolutions (Sod NXL " + ", ".join(map(str, SOD_NX_CHART)) + "; dam break (both wall models) NX "
           + ", ".join(map(str, DAM_NX_CHART)) + "; 2D tank NZ "
           + ", ".join(map(str, TANK_NZ_CHART)) + "; 3D tank NZ "
           + ", ".join(map(str, TANK3_NZ_CHART)) + ") × the h options; engine loop time (one thread) against the error. Numbers: "
           "`docs/img/validation_chart.csv`.")
         a("")
-        for case, label in (("sod", "Sod"), ("dam", "dam break"), ("tank", "2D tank"),
+        for case, label in (("sod", "Sod"), ("dam", "dam break"),
+                            ("damwall", "dam break, wall particles"), ("tank", "2D tank"),
                             ("tank3d", "3D tank")):
             a(f"![{label} chart](img/validation_chart_{case}.png)")
             a("")
@@ -768,7 +815,7 @@ def main(argv=None):
     plot_pairing(stab["pairing"], os.path.join(IMG, "validation_pairing.png"))
     if sod[0].x is not None:
         plot_sod(sod[0], os.path.join(IMG, "validation_sod.png"))
-    plot_dam(dam[0], os.path.join(IMG, "validation_dambreak.png"))
+    plot_dam(dam[0], dam[2], os.path.join(IMG, "validation_dambreak.png"))
     if tank[0].y is not None:
         plot_tank(tank[0], os.path.join(IMG, "validation_tank.png"))
     if tank3[0].y is not None:
@@ -782,6 +829,7 @@ def main(argv=None):
     if chart:
         for case, title in (("sod", "Sod shock tube: L1 density error"),
                             ("dam", "2D dam break: surge-front error vs Koshizuka & Oka"),
+                            ("damwall", "2D dam break, wall particles: front error vs K&O"),
                             ("tank", "still-water tank, 2D: RMS pressure error / ρgH"),
                             ("tank3d", "still-water tank, 3D: RMS pressure error / ρgH")):
             plot_chart(chart, case, title, os.path.join(IMG, f"validation_chart_{case}.png"))
