@@ -257,7 +257,7 @@ def plot_dam(runs, walls, path):
     ax.set_xlim(0, 3.6)
     ax.set_ylim(0.9, 4.3)
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(0.0, 0.93))
+    ax.legend(fontsize=8, loc="lower right")
     ax.set_title("2D dam break (column L × 2L, L = 0.146 m): surge front", fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
@@ -353,7 +353,7 @@ def plot_chart(rows, case, title, path):
     sub = [r for r in rows if r["case"] == case and r["ok"] and np.isfinite(r["error"])]
     if not sub:
         return False
-    fig, ax = plt.subplots(figsize=(7, 5))
+    fig, ax = plt.subplots(figsize=(9, 5))
     names = list(dict.fromkeys(r["option"] for r in sub))
     markers = "osD^v<>p"
     for k, name in enumerate(names):
@@ -380,7 +380,7 @@ def plot_chart(rows, case, title, path):
     ax.set_xlabel("engine wall time [s] (one thread)")
     ax.set_ylabel(sub[0]["metric"])
     ax.grid(alpha=0.3, which="both")
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))  # off the points
     ax.set_title(title, fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
@@ -439,6 +439,27 @@ def _cslh2_vs_deck(chart):
                        "better at every resolution" if not any(worse) else "mixed")
             out.append(f"{case} {', '.join(parts)} ({verdict})")
     return out
+
+
+def option_table(a, heading, columns, opts, cells):
+    """An h-option table appended through a: one row per option, `cells(result)` giving
+    the case's columns; a failed run's message follows its first cell."""
+    a(heading)
+    a("")
+    a("| h option | " + " | ".join(columns) + " | paired at the end | wall [s] |")
+    a("|---" * (len(columns) + 3) + "|")
+    for name, r in opts.items():
+        vals = list(cells(r))
+        if not r.run.ok:
+            vals[0] += f" ({r.run.message})"
+        a(f"| {name} | " + " | ".join(vals) + f" | {hopt_paired(r.run)} | {r.run.wall:.1f} |")
+    a("")
+
+
+def tank_table(a, opts, nz):
+    option_table(a, f"Smoothing-length options at NZ = {nz} (deck: cubic spline, CSLH 1.3):",
+                 ("RMS / ρgH", "max / ρgH"), opts,
+                 lambda r: (f"{100 * r.rms:.2f} %", f"{100 * r.max_err:.2f} %"))
 
 
 def write_page(path, sod, dam, tank, tank3, stab, chart, timings, total):
@@ -520,7 +541,9 @@ def write_page(path, sod, dam, tank, tank3, stab, chart, timings, total):
     a("")
     a(f"With the deck's CSLH = 1.2 (the LS-DYNA default) the plateau between the rarefaction "
       f"and the contact has ρ = {rho_m:.3f} (exact {rho_x:.3f}), u = {u_m:.3f} ({u_x:.3f}), "
-      f"p = {p_m:.3f} ({p_x:.3f}); the contact shows the usual SPH pressure blip.")
+      f"p = {p_m:.3f} ({p_x:.3f}); the contact shows the usual SPH pressure blip, and the "
+      "velocity overshoots by up to 0.15 at the tail of the rarefaction (x ≈ 0.44; the "
+      "smoothed start below shows the same).")
     if sod_main.run.pairing_warned:
         L[-1] += (" The compressed right-hand gas between the contact and the shock pairs up "
                   "along x, and the run warns (paired at t = 0.2: "
@@ -536,15 +559,9 @@ def write_page(path, sod, dam, tank, tank3, stab, chart, timings, total):
       f"{fmt(sod_smooth.l1_p)} at NXL = {SOD_NX}, against {fmt(sod_main.l1_rho)}, "
       f"{fmt(sod_main.l1_u)}, {fmt(sod_main.l1_p)} for the sharp deck.")
     a("")
-    a(f"Smoothing-length options at NXL = {SOD_NX_OPT} (deck CSLH 1.2):")
-    a("")
-    a("| h option | L1 ρ | L1 u | L1 p | paired at the end | wall [s] |")
-    a("|---|---|---|---|---|---|")
-    for name, r in sod_opts.items():
-        extra = "" if r.run.ok else f" ({r.run.message})"
-        a(f"| {name} | {fmt(r.l1_rho)}{extra} | {fmt(r.l1_u)} | {fmt(r.l1_p)} | "
-          f"{hopt_paired(r.run)} | {r.run.wall:.1f} |")
-    a("")
+    option_table(a, f"Smoothing-length options at NXL = {SOD_NX_OPT} (deck CSLH 1.2):",
+                 ("L1 ρ", "L1 u", "L1 p"), sod_opts,
+                 lambda r: (fmt(r.l1_rho), fmt(r.l1_u), fmt(r.l1_p)))
     # ---------------------------------------------------------------- dam
     a("## 2D dam break")
     a("")
@@ -602,15 +619,8 @@ def write_page(path, sod, dam, tank, tank3, stab, chart, timings, total):
           "converged answer of the model; neither wall model resolves the experiments' "
           "boundary layer.")
         a("")
-    a(f"Smoothing-length options at NX = {DAM_NX_OPT} (deck CSLH 1.3):")
-    a("")
-    a("| h option | vs K&O | vs M&M | paired at the end | wall [s] |")
-    a("|---|---|---|---|---|")
-    for name, r in dam_opts.items():
-        extra = "" if r.run.ok else f" ({r.run.message})"
-        a(f"| {name} | {pct(r.err_ko)}{extra} | {pct(r.err_mm)} | {hopt_paired(r.run)} | "
-          f"{r.run.wall:.1f} |")
-    a("")
+    option_table(a, f"Smoothing-length options at NX = {DAM_NX_OPT} (deck CSLH 1.3):",
+                 ("vs K&O", "vs M&M"), dam_opts, lambda r: (pct(r.err_ko), pct(r.err_mm)))
     # ---------------------------------------------------------------- tank
     a("## Still-water tank")
     a("")
@@ -622,15 +632,7 @@ def write_page(path, sod, dam, tank, tank3, stab, chart, timings, total):
     a("")
     a("![tank pressure](img/validation_tank.png)")
     a("")
-    a(f"Smoothing-length options at NZ = {TANK_NZ_OPT} (deck: cubic spline, CSLH 1.3):")
-    a("")
-    a("| h option | RMS / ρgH | max / ρgH | paired at the end | wall [s] |")
-    a("|---|---|---|---|---|")
-    for name, r in tank_opts.items():
-        extra = "" if r.run.ok else f" ({r.run.message})"
-        a(f"| {name} | {100 * r.rms:.2f} %{extra} | {100 * r.max_err:.2f} % | "
-          f"{hopt_paired(r.run)} | {r.run.wall:.1f} |")
-    a("")
+    tank_table(a, tank_opts, TANK_NZ_OPT)
     mc = {c: lattice_moment(0, c) for c in (1.1, 1.2, 1.3)}
     mq = [lattice_moment(1, c) for c in (0.9, 1.0, 1.1, 1.2, 1.3)]
     a("Where the error sits, and why the kernel matters more than h here: with the cubic "
@@ -651,15 +653,7 @@ def write_page(path, sod, dam, tank, tank3, stab, chart, timings, total):
     a("")
     a("![3D tank pressure](img/validation_tank3d.png)")
     a("")
-    a(f"Smoothing-length options at NZ = {TANK3_NZ_OPT} (deck: cubic spline, CSLH 1.3):")
-    a("")
-    a("| h option | RMS / ρgH | max / ρgH | paired at the end | wall [s] |")
-    a("|---|---|---|---|---|")
-    for name, r in tank3_opts.items():
-        extra = "" if r.run.ok else f" ({r.run.message})"
-        a(f"| {name} | {100 * r.rms:.2f} %{extra} | {100 * r.max_err:.2f} % | "
-          f"{hopt_paired(r.run)} | {r.run.wall:.1f} |")
-    a("")
+    tank_table(a, tank3_opts, TANK3_NZ_OPT)
     # ---------------------------------------------------------------- chart
     a("## Speed against accuracy")
     a("")
@@ -696,8 +690,10 @@ def write_page(path, sod, dam, tank, tank3, stab, chart, timings, total):
             L[-1] += ("A red × marks a run that warned of pairing: " + "; ".join(
                 f"{case} {sum(r['case'] == case for r in warned)} of "
                 f"{sum(r['case'] == case for r in chart)}" for case in CASES)
-                + " runs. In Sod it is the compressed gas behind the shock (see *Sod*), in the "
-                "dam break the splash after the impact on the far wall.")
+                + " runs. In Sod it is the compressed gas behind the shock (see *Sod*); in the "
+                "dam break with symmetry planes the run-up on the far wall; with wall "
+                "particles the water's first row on the floor and the left wall, pressed "
+                "against the fixed particles.")
         a("")
         a("Pareto-best settings (no other run is both faster and more accurate):")
         a("")
