@@ -544,13 +544,14 @@ def write_page(path, sod, dam, tank, tank3, stab, chart, timings, total):
       f"p = {p_m:.3f} ({p_x:.3f}); the contact shows the usual SPH pressure blip, and the "
       "velocity overshoots by up to 0.15 at the tail of the rarefaction (x ≈ 0.44; the "
       "smoothed start below shows the same).")
-    if sod_main.run.pairing_warned:
+    warned = [name for name, r in sod_opts.items() if r.run.pairing_warned]
+    if sod_main.run.pairing_warned or warned:
         L[-1] += (" The compressed right-hand gas between the contact and the shock pairs up "
-                  "along x, and the run warns (paired at t = 0.2: "
-                  f"{sod_main.run.paired:.1f} % of the part; "
-                  "see *Stability where methods fail*): behind the 2:1 shock the spacing along "
-                  "the flow halves while h, set by the 2D density, shrinks by only √2, which "
-                  "puts the neighbours in the cubic spline's pairing range.")
+                  "along x in " + ("this run and " if sod_main.run.pairing_warned else "")
+                  + f"{len(warned)} of the {len(sod_opts)} h-option runs below (their "
+                  "pairing column; see *Stability where methods fail*): behind the 2:1 shock "
+                  "the spacing along the flow halves while h, set by the 2D density, shrinks "
+                  "by only √2, which puts the neighbours in the cubic spline's pairing range.")
     a("")
     a(f"The same set-up with the jump spread over {2 * cases.SOD_SMOOTH['cols']} lattice "
       f"columns (`cases.sod_smoothed_deck`: a logistic profile of width "
@@ -638,10 +639,10 @@ def write_page(path, sod, dam, tank, tank3, stab, chart, timings, total):
     a("Where the error sits, and why the kernel matters more than h here: with the cubic "
       "spline the pressure is short of hydrostatic by up to 0.5 % of ρgH through the "
       "depth, because on a square lattice at CSLH 1.3 the cubic's gradient sum "
-      f"Σ_j V_j x_j ∂W/∂x is {mc[1.3]:.4f} instead of −1 (the pressure gradient is read "
+      f"Σ_j V_j x_j ∂W/∂x is {mc[1.3]:.4f} instead of -1 (the pressure gradient is read "
       f"{100 * abs(mc[1.3] + 1):.1f} % too steep; at CSLH 1.1 it is {mc[1.1]:.4f}, at 1.2 "
       f"{mc[1.2]:.4f}). The quintic spline's sum is within "
-      f"{100 * max(abs(m + 1) for m in mq):.2f} % of −1 for CSLH 0.9 to 1.3. The mirror ghosts below the floor carry the hydrostatic pressure of "
+      f"{100 * max(abs(m + 1) for m in mq):.2f} % of -1 for CSLH 0.9 to 1.3. The mirror ghosts below the floor carry the hydrostatic pressure of "
       "where they sit, p_g = p + ρ g (2 y) (docs/theory.md): mirroring p alone put the "
       "bottom rows 0.5-1.4 % above hydrostatic.")
     a("")
