@@ -9,15 +9,12 @@ in each checkout with the same NUMBA_NUM_THREADS and `taskset -c 0`, alternating
 from __future__ import annotations
 
 import collections
-import os
 import sys
-import tempfile
 import time
 
-from sphdyna.deck import read_deck
-from sphdyna.engine import boundaries, forces, grid, integrate, loop, setup, smoothing
+from sphdyna.engine import boundaries, forces, grid, integrate, loop, smoothing
 
-from .step import scene, swirl
+from .step import swirling_sim
 
 TIMES = collections.Counter()
 
@@ -51,15 +48,8 @@ def main(argv=None):
         rebuild(self)
         TIMES["rebuild (all of it)"] += time.perf_counter() - t
     loop.Simulation._rebuild = timed_rebuild
-    with tempfile.TemporaryDirectory() as tmp:
-        path = os.path.join(tmp, "b.k")
-        with open(path, "w") as fh:
-            fh.write(scene(dim, 100_000))
-        cfg, st = setup.build(read_deck(path, for_run=True))
-    swirl(st, dim, 0.14 * cfg.c_ref)
-    sim = loop.Simulation(cfg, st)
-    for _ in range(3):
-        sim.step(sim.stable_dt())
+    sim = swirling_sim(dim, 100_000)
+    st = sim.st
     TIMES.clear()
     r0 = sim.rebuilds
     t0 = time.perf_counter()

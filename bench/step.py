@@ -82,17 +82,24 @@ def swirl(st, dim, speed):
     st.v[:] = v * (speed / np.abs(v).max())
 
 
-def measure(dim, n_target, steps=40, resort_every=None):
+def swirling_sim(dim, n_target, resort_every=None, warmup=3):
+    """The scene, set swirling, as a Simulation after `warmup` steps (compile, settle)."""
     with tempfile.TemporaryDirectory() as tmp:
         path = os.path.join(tmp, f"bench{dim}d.k")
         with open(path, "w") as f:
             f.write(scene(dim, n_target))
-        sc = read_deck(path, for_run=True)
-        cfg, st = setup.build(sc)
-        swirl(st, dim, 0.14 * cfg.c_ref)
-        sim = Simulation(cfg, st, resort_every=resort_every)
-        for _ in range(3):  # compile and settle caches
-            sim.step(sim.stable_dt())
+        cfg, st = setup.build(read_deck(path, for_run=True))
+    swirl(st, dim, 0.14 * cfg.c_ref)
+    sim = Simulation(cfg, st, resort_every=resort_every)
+    for _ in range(warmup):
+        sim.step(sim.stable_dt())
+    return sim
+
+
+def measure(dim, n_target, steps=40, resort_every=None):
+    sim = swirling_sim(dim, n_target, resort_every)
+    st = sim.st
+    with tempfile.TemporaryDirectory() as tmp:
         for k in sim.timers:
             sim.timers[k] = 0.0
         rebuilds0 = sim.rebuilds

@@ -68,9 +68,8 @@ class Simulation:
         self._update_loads()
         self._rebuild()
         self._rates()
-        nn = monitor.nearest_distance(n, self.x_all, self.nl.start, self.nl.nbr)
-        self.pair0 = float(nn.min()) if n else np.inf
         self._nearest_at = (-1, None)
+        self.pair0 = float(self._nearest().min()) if n else np.inf
 
     # ---- neighbour list and ghosts -------------------------------------------------------
     def _rebuild(self):

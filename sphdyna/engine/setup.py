@@ -60,7 +60,6 @@ class RunConfig:
     dtinit: float
     endtim: float
     endcyc: int
-    ncbs: int
     deriv: int
     alpha: float
     beta: float
@@ -381,7 +380,7 @@ def build(scene, user_h=None) -> tuple[RunConfig, State]:
     )
     cfg = RunConfig(
         dim=dim, kern=kern, supp=supp, tssfac=tss, dtinit=ts.dtinit, endtim=endtim,
-        endcyc=endcyc, ncbs=max(1, int(sph.ncbs)), deriv=int(sph.deriv), alpha=alpha, beta=beta,
+        endcyc=endcyc, deriv=int(sph.deriv), alpha=alpha, beta=beta,
         with_av=(alpha > 0 or beta > 0), with_visc=bool(np.any(mu_p > 0)),
         with_energy=with_energy, cross_parts=(int(sph.cont) == 0), body_loads=loads,
         damping=damping, damping_curve=damping_curve, damping_scale=dscale,

@@ -163,17 +163,9 @@ def stability_cases(out):
                            os.path.join(d, f"pairing_{k}"),
                            params=dict(p.split("=") for p in params))
         pts, pd = cases.read_state(r.states[-1][1]) if r.states else (None, None)
-        rms = math.nan
-        if pts is not None:
-            y, p = pts[:, 1], pd["pressure"]
-            dx = cases.TANK_H / 20
-            Hs = float(y[y > y.max() - 0.5 * dx].mean() + 0.5 * dx)
-            scale = cases.TANK_RHO * cases.TANK_G * cases.TANK_H
-            rms = float(np.sqrt(np.mean((p - cases.TANK_RHO * cases.TANK_G * (Hs - y)) ** 2))
-                        / scale)
-        pairs.append(dict(label=label, params=params, run=r, rms=rms, points=pts, data=pd))
-        say(f"  pairing_cubic_2d.k {' '.join(params)}: paired {r.paired} %, RMS p "
-            f"{pct(rms)}, warned {r.pairing_warned}")
+        pairs.append(dict(label=label, params=params, run=r, points=pts, data=pd))
+        say(f"  pairing_cubic_2d.k {' '.join(params)}: paired {r.paired} %, "
+            f"warned {r.pairing_warned}")
     res["pairing"] = pairs
     return res
 
