@@ -23,7 +23,7 @@ DECK = """*KEYWORD
 *CONTROL_SPH
          1                            {idim}
 *CONTROL_BULK_VISCOSITY
-       0.0      0.02
+   1.0E-20      0.02
 *PART
 water
          1         1         1         1

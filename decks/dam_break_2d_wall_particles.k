@@ -47,8 +47,10 @@ $#  dtinit    tssfac
 $#    ncbs     boxid        dt      idim
          1                             2
 *CONTROL_BULK_VISCOSITY
+$ Q1 = 0 would read as the default 1.5 (LS-DYNA takes 0 as the default): 1.0E-20 switches
+$ the quadratic term off
 $#      q1        q2
-       0.0      0.05
+   1.0E-20      0.05
 *DATABASE_BINARY_D3PLOT
 $#      dt
       0.02

@@ -22,11 +22,25 @@ def _fail(msg, code):
     sys.exit(code)
 
 
+def _refuse(problems):
+    """Every unmodelled keyword and field, one line each, then a count; exit 2."""
+    for p in problems:
+        click.echo(f"sphdyna: error: {p}", err=True)
+    if len(problems) > 1:
+        click.echo(f"sphdyna: error: the deck asks for {len(problems)} things sphdyna does "
+                   "not model (listed above); docs/keywords.md says what is modelled",
+                   err=True)
+    sys.exit(EXIT_INPUT)
+
+
 def _guard(fn):
     def wrapper(*a, **k):
         from .engine.errors import RunError
+        from .model.errors import InputErrors
         try:
             return fn(*a, **k)
+        except InputErrors as exc:
+            _refuse(exc.problems)
         except InputError as exc:
             _fail(str(exc), EXIT_INPUT)
         except RunError as exc:
@@ -56,32 +70,15 @@ def _overrides(params):
     return out
 
 
-def _read(deck, params, for_run):
+def _read(deck, params, collect=False):
     from .deck import read_deck
-    return read_deck(deck, overrides=_overrides(params), for_run=for_run)
+    return read_deck(deck, overrides=_overrides(params), for_run=True, collect=collect)
 
 
 @click.group(context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(package_name="sphdyna")
 def main():
     """sphdyna: SPH simulations from LS-DYNA-style keyword decks."""
-
-
-def part_h0(scene):
-    """h0 per part id, computed by the engine's grid exactly as a run does."""
-    import numpy as np
-    from .engine.smoothing import initial_h
-    pts = scene.particles()
-    if pts.nid.size == 0:
-        return {}
-    pids = np.unique(pts.pid)
-    idx = np.searchsorted(pids, pts.pid)
-    dim = 2 if scene.sph.idim == 2 else 3
-    x = np.ascontiguousarray(pts.x[:, :dim])
-    cslh = np.array([scene.sections[scene.parts[int(p)].secid].cslh for p in pids])
-    sphini = np.array([scene.sections[scene.parts[int(p)].secid].sphini for p in pids])
-    h0 = initial_h(x, idx.astype(np.int64), cslh, sphini)
-    return {int(p): float(h) for p, h in zip(pids, h0)}
 
 
 @main.command()
@@ -91,17 +88,22 @@ def part_h0(scene):
               help="override a *PARAMETER")
 @_guard
 def check(deck, as_json, params):
-    """Read and validate DECK and print a summary."""
+    """Read and validate DECK exactly as `run` does, print what it holds (h0 per part) and
+    every keyword or field it asks for that is not modelled."""
+    from .engine import setup
     from .model.summary import scene_summary
-    scene = _read(deck, params, for_run=False)
+    scene = _read(deck, params, collect=True)
     summary = scene_summary(scene)
-    h0 = part_h0(scene)
+    h0 = setup.part_h0(scene)
+    if not scene.problems:
+        setup.build(scene)  # the set-up `run` does, so a deck that passes here runs
     for p in summary["parts"]:
         p["h0"] = h0.get(p["pid"])
     summary["warnings"] = list(scene.warnings)
+    summary["problems"] = [str(p) for p in scene.problems]
     if as_json:
         click.echo(json.dumps(summary, sort_keys=True))
-        return
+        sys.exit(EXIT_INPUT if scene.problems else 0)
     for w in scene.warnings:
         click.echo(f"warning: {w}", err=True)
     click.echo(f"title:       {summary['title']}")
@@ -113,6 +115,8 @@ def check(deck, as_json, params):
                    f"{p['mass']:.6g}, CSLH={p['cslh']:g} HMIN={p['hmin']:g} HMAX={p['hmax']:g} "
                    f"SPHINI={p['sphini']:g} -> h0={p['h0']:.6g}" if p["h0"] is not None else
                    f"part {p['pid']} {p['title']!r}: no particles")
+    if scene.problems:
+        _refuse(scene.problems)
 
 
 @main.command()
@@ -130,7 +134,7 @@ def run(deck, out_dir, params, end_time, user_h, quiet):
     """Run DECK and write a VTU time series (+ PVD) and a glstat CSV."""
     from . import runner
     from .engine import setup
-    scene = _read(deck, params, for_run=True)
+    scene = _read(deck, params)
     log = runner.Log(quiet=quiet)
     for w in scene.warnings:
         log.warn(w)

@@ -95,6 +95,12 @@ def run(cfg, st, out_dir, stem, log: Log, end_time=None):
                 dt = nxt - sim.t
             elif sim.t + 1.5 * dt > nxt:
                 dt = 0.5 * (nxt - sim.t)  # two even steps rather than one full and a sliver
+            if sim.cycle == 0:
+                dt_first = dt
+            elif cfg.dtmin > 0 and dt < cfg.dtmin * dt_first:
+                raise RunError(f"the time step {dt:.3g} fell below DTMIN x the first step "
+                               f"({cfg.dtmin:g} x {dt_first:.3g}) at t={sim.t:.6g} "
+                               "(*CONTROL_TERMINATION DTMIN)")
             sim.step(dt)
             done = sim.t >= end - eps or (cfg.endcyc > 0 and sim.cycle >= cfg.endcyc)
             if sim.t >= next_gl - eps or done:

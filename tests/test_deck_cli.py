@@ -19,10 +19,10 @@ def test_check_reports_one_line(tmp_path, text, line, what):
     deck.write_text(text)
     result = CliRunner().invoke(main, ["check", str(deck)])
     assert result.exit_code == 2
-    out = result.output.strip()
-    assert "Traceback" not in out
-    assert len(out.splitlines()) == 1
-    assert f"{deck}:{line}: {what}" in out
+    err = result.stderr.strip()
+    assert "Traceback" not in result.output
+    assert len(err.splitlines()) == 1
+    assert f"{deck}:{line}: {what}" in err
 
 
 def test_check_binary_file(tmp_path):

@@ -37,6 +37,9 @@ water
 """
 # 1-based line of each keyword in GOOD
 LINE = {kw: i + 1 for i, kw in enumerate(GOOD.splitlines()) if kw.startswith("*")}
+# a check points at the card that holds the field: the line after the keyword (after the
+# heading for *PART); a keyword added in place of *END has its first card there too
+CARD = {kw: line + (2 if kw == "*PART" else 1) for kw, line in LINE.items()}
 
 
 def deck(tmp_path, text, name="deck.k"):
@@ -175,33 +178,33 @@ def test_too_many_comma_values(tmp_path):
 
 @pytest.mark.parametrize("old, new, line, kw, field", [
     ("         1         1         1         1", "         1         9         1         1",
-     LINE["*PART"], "PART", "SECID"),
+     CARD["*PART"], "PART", "SECID"),
     ("         1         1         1         1", "         1         1         9         1",
-     LINE["*PART"], "PART", "MID"),
+     CARD["*PART"], "PART", "MID"),
     ("         1         1         1         1", "         1         1         1         9",
-     LINE["*PART"], "PART", "EOSID"),
+     CARD["*PART"], "PART", "EOSID"),
     ("       2       1           0.001", "       9       1           0.001", 18, "ELEMENT_SPH",
      "NID"),
     ("       2       1           0.001", "       2       9           0.001", 18, "ELEMENT_SPH",
      "PID"),
-    ("*END", "*DEFINE_SPH_MESH_BOX\n0,0,0,1,1,1\n9,1,1,1\n*END", LINE["*END"],
+    ("*END", "*DEFINE_SPH_MESH_BOX\n0,0,0,1,1,1\n9,1,1,1\n*END", CARD["*END"] + 1,
      "DEFINE_SPH_MESH_BOX", "IPID"),
-    ("*END", "*LOAD_BODY_Z\n         9\n*END", LINE["*END"], "LOAD_BODY_Z", "LCID"),
-    ("*END", "*LOAD_BODY_Y\n         5       1.0         6\n*END", LINE["*END"], "LOAD_BODY_Y",
+    ("*END", "*LOAD_BODY_Z\n         9\n*END", CARD["*END"], "LOAD_BODY_Z", "LCID"),
+    ("*END", "*LOAD_BODY_Y\n         5       1.0         6\n*END", CARD["*END"], "LOAD_BODY_Y",
      "LCIDDR"),
-    ("*END", "*DAMPING_GLOBAL\n         9\n*END", LINE["*END"], "DAMPING_GLOBAL", "LCID"),
-    ("*END", "*BOUNDARY_SPC_SET\n         9\n*END", LINE["*END"], "BOUNDARY_SPC_SET", "NSID"),
-    ("*END", "*BOUNDARY_SPC_NODE\n         9\n*END", LINE["*END"], "BOUNDARY_SPC_NODE", "NID"),
-    ("*END", "*RIGIDWALL_PLANAR\n         9\n0,0,0,0,0,1\n*END", LINE["*END"],
+    ("*END", "*DAMPING_GLOBAL\n         9\n*END", CARD["*END"], "DAMPING_GLOBAL", "LCID"),
+    ("*END", "*BOUNDARY_SPC_SET\n         9\n*END", CARD["*END"], "BOUNDARY_SPC_SET", "NSID"),
+    ("*END", "*BOUNDARY_SPC_NODE\n         9\n*END", CARD["*END"], "BOUNDARY_SPC_NODE", "NID"),
+    ("*END", "*RIGIDWALL_PLANAR\n         9\n0,0,0,0,0,1\n*END", CARD["*END"],
      "RIGIDWALL_PLANAR", "NSID"),
     ("*END", "*RIGIDWALL_PLANAR\n         7         0         3\n0,0,0,0,0,1\n*END",
-     LINE["*END"], "RIGIDWALL_PLANAR", "BOXID"),
-    ("*END", "*INITIAL_VELOCITY\n         9\n1.0\n*END", LINE["*END"], "INITIAL_VELOCITY",
+     CARD["*END"], "RIGIDWALL_PLANAR", "BOXID"),
+    ("*END", "*INITIAL_VELOCITY\n         9\n1.0\n*END", CARD["*END"], "INITIAL_VELOCITY",
      "NSID"),
-    ("*END", "*LOAD_BODY_PARTS\n         9\n*END", LINE["*END"], "LOAD_BODY_PARTS", "PSID"),
-    ("*END", "*CONTROL_SPH\n         1         4\n*END", LINE["*END"], "CONTROL_SPH", "BOXID"),
-    ("*END", "*SET_NODE_LIST\n         8\n         1        99\n*END", LINE["*END"],
-     "SET_NODE_LIST", "NID"),
+    ("*END", "*LOAD_BODY_PARTS\n         9\n*END", CARD["*END"], "LOAD_BODY_PARTS", "PSID"),
+    ("*END", "*CONTROL_SPH\n         1         4\n*END", CARD["*END"], "CONTROL_SPH", "BOXID"),
+    ("*END", "*SET_NODE_LIST\n         8\n         1        99\n*END", CARD["*END"] + 1,
+     "SET_NODE_LIST", "ID2"),
 ])
 def test_unresolved_references(tmp_path, old, new, line, kw, field):
     p = deck(tmp_path, GOOD.replace(old, new))
@@ -211,18 +214,17 @@ def test_unresolved_references(tmp_path, old, new, line, kw, field):
 @pytest.mark.parametrize("card, field, match", [
     ("         1       0.9       0.2       2.0", "CSLH", "below 1.0"),
     ("         1       1.2       3.0       2.0", "HMAX", "smaller than HMIN"),
-    ("         1       1.2       0.0       2.0", "HMIN", "> 0"),
     ("         1       1.2      -0.1       2.0", "HMIN", "> 0"),
 ])
 def test_section_values(tmp_path, card, field, match):
     p = deck(tmp_path, GOOD.replace("         1       1.2       0.2       2.0", card))
-    expect(p, LINE["*SECTION_SPH"], "SECTION_SPH", field, match=match)
+    expect(p, CARD["*SECTION_SPH"], "SECTION_SPH", field, match=match)
 
 
 @pytest.mark.parametrize("ro", ["       0.0", "   -1000.0", "          "])
 def test_density_positive(tmp_path, ro):
     p = deck(tmp_path, GOOD.replace("         1    1000.0", "         1" + ro))
-    expect(p, LINE["*MAT_NULL"], "MAT_NULL", "RO", match="> 0")
+    expect(p, CARD["*MAT_NULL"], "MAT_NULL", "RO", match="> 0")
 
 
 def test_mass_positive(tmp_path):
@@ -233,7 +235,7 @@ def test_mass_positive(tmp_path):
 def test_mat_null_needs_eos(tmp_path):
     p = deck(tmp_path, GOOD.replace("         1         1         1         1",
                                     "         1         1         1"))
-    expect(p, LINE["*PART"], "PART", "EOSID", match="equation of state")
+    expect(p, CARD["*PART"], "PART", "EOSID", match="equation of state")
 
 
 def test_duplicate_ids(tmp_path):
@@ -247,9 +249,11 @@ def test_duplicate_ids(tmp_path):
 
 def test_unmodelled_physics_keyword(tmp_path):
     p = deck(tmp_path, GOOD.replace("*END", "*CONTACT_AUTOMATIC_NODES_TO_SURFACE\n1,2\n*END"))
-    expect(p, LINE["*END"], "CONTACT_AUTOMATIC_NODES_TO_SURFACE", match="not supported")
+    expect(p, LINE["*END"], "CONTACT_AUTOMATIC_NODES_TO_SURFACE", match="contact is not modelled")
+    # the part naming the unmodelled section is not reported a second time
     p = deck(tmp_path, GOOD.replace("*SECTION_SPH", "*SECTION_SPH_ELLIPSE"))
-    expect(p, 4, "SECTION_SPH_ELLIPSE", match="not supported")
+    err = expect(p, 4, "SECTION_SPH_ELLIPSE", match="only SPH sections are modelled")
+    assert len(err.problems) == 1
 
 
 def test_termination_needed_only_for_a_run(tmp_path):
@@ -259,7 +263,7 @@ def test_termination_needed_only_for_a_run(tmp_path):
     expect(p, 1, "CONTROL_TERMINATION", "ENDTIM", for_run=True, match="end time")
     p = deck(tmp_path, GOOD.replace("       1.0\n", "\n", 1))
     read_deck(p)
-    expect(p, 2, "CONTROL_TERMINATION", "ENDTIM", for_run=True, match="ENDTIM must be > 0")
+    expect(p, 3, "CONTROL_TERMINATION", "ENDTIM", for_run=True, match="ENDTIM must be > 0")
     p = deck(tmp_path, GOOD.replace("       1.0\n", "       0.0       100\n", 1))
     read_deck(p, for_run=True)  # ENDCYC alone ends the run
 

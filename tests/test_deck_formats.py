@@ -7,10 +7,16 @@ import textwrap
 import numpy as np
 import pytest
 
-from sphdyna.deck import read_deck
+from sphdyna.deck import read_deck as _read_deck
 from sphdyna.deck.reader import DeckReader
 from sphdyna.deck.write import format_card
 from sphdyna.model import InputError, scene_summary
+
+
+def read_deck(path, **kw):
+    """These tests are about reading: keep what the engine does not model in
+    scene.problems instead of refusing the deck (test_deck_corpus.py tests refusals)."""
+    return _read_deck(path, collect=True, **kw)
 
 W8 = [10] * 8
 NODE_W = [8, 16, 16, 16, 8, 8]
@@ -222,7 +228,7 @@ def test_case_insensitive_keywords(tmp_path):
     s = read_deck(path)
     assert s.termination.endtim == 1.0
     assert s.sections[3].title == "sec" and s.sections[3].cslh == 1.2
-    assert s.node_sets[5].nodes.tolist() == [1, 2, 3, 4]
+    assert s.node_set(5).tolist() == [1, 2, 3, 4]
 
 
 def test_title_options(tmp_path):
@@ -260,7 +266,7 @@ def test_nend_and_negative_mass(tmp_path):
     path = tmp_path / "e.k"
     nodes = "".join(f"{i:8d}{0.1 * i:16.4f}\n" for i in range(1, 8))
     path.write_text("*SECTION_SPH\n         1\n*PART\np\n         1         1         1         1\n"
-                    "*MAT_NULL\n         1    1000.0\n*EOS_MURNAGHAN\n         1       7.0\n"
+                    "*MAT_NULL\n         1    1000.0\n*EOS_MURNAGHAN\n         1       7.0     2.2E9\n"
                     f"*NODE\n{nodes}*ELEMENT_SPH\n       1       1          -0.001       5\n"
                     "       7       1             0.5\n*ELEMENT_SPH_VOLUME\n"
                     "       6       1           0.002\n")
@@ -280,11 +286,12 @@ def test_set_lists(tmp_path):
                     "*SET_NODE_LIST\n         2\n         5         6\n         7\n"
                     "*SET_PART_LIST_GENERATE\n         3\n         1         2\n")
     s = DeckReader(str(path)).read()  # unvalidated: parts 1 and 2 do not exist
-    assert s.node_sets[1].nodes.tolist() == [1, 2, 3, 10, 11, 12, 20]
+    assert s.node_set(1).tolist() == [1, 2, 3, 10, 11, 12, 20]
     assert s.node_sets[1].title == "range"
     assert s.node_sets[2].nodes.tolist() == [5, 6, 7]
     assert s.node_set(0).tolist() == list(range(1, 21))
-    assert s.part_sets[3].parts.tolist() == [1, 2]
+    # LS-DYNA's set is the ids of the ranges that exist: parts 1 and 2 do not
+    assert s.part_sets[3].ranges.tolist() == [[1, 2]] and s.part_set(3).tolist() == []
 
 
 def test_i10(tmp_path):
@@ -419,3 +426,64 @@ def test_table_mixing_fast_and_slow_rows(tmp_path):
     text = path.read_text().splitlines()
     for i in (0, 3, 4, 299):
         assert text[s.nodes.line[i] - 1].split(",")[0].split()[0] == str(i + 1)
+
+
+@pytest.mark.parametrize("field, value", [
+    ("0       0.", 0.0), ("  1 000.0", 1000.0), ("  1.5 E3", 1500.0), ("    - 2.5", -2.5),
+])
+def test_blanks_inside_a_number_are_ignored(tmp_path, field, value):
+    """LS-DYNA reads numeric fields with blanks ignored (Fortran BN): R16's d3hsp for a deck
+    whose 11-wide DEATH spilled into START shows START `0       0.` read as 0.0."""
+    path = tmp_path / "b.k"
+    path.write_text("*SECTION_SPH\n         1       1.2       0.2       2.0       0.0       0.0"
+                    f"{field:>10}\n*NODE\n       1{field:>16}\n")
+    s = read_deck(path)
+    assert s.sections[1].start == value
+    assert s.nodes.x[0, 0] == value
+
+
+def test_wide_value_is_cut_by_column(tmp_path):
+    path = tmp_path / "w.k"
+    path.write_text("*SECTION_SPH\n        10       1.2       1.0       1.0       0.0 1.00000E20"
+                    "       0.0\n")
+    sec = read_deck(path).sections[10]
+    assert (sec.death, sec.start) == (100.0, 0.0)
+
+
+@pytest.mark.parametrize("dflag, value, warned", [
+    ("", 1.0, True), ("         1", 1.0, True), ("         2", 2.0, True),
+    ("         4", 2.0, False), ("         5", 1.0, False),
+])
+def test_parameter_duplication(tmp_path, dflag, value, warned):
+    path = tmp_path / "d.k"
+    path.write_text(f"*PARAMETER_DUPLICATION\n{dflag}\n*PARAMETER\nR X              1.0\n"
+                    "*PARAMETER\nR X              2.0\n*CONTROL_TERMINATION\n        &X\n")
+    s = read_deck(path)
+    assert s.termination.endtim == value and s.parameters["X"] == value
+    assert any("parameter X is defined again" in w for w in s.warnings) == warned
+
+
+def test_parameter_duplication_error(tmp_path):
+    path = tmp_path / "d.k"
+    body = "*PARAMETER\nR X              1.0\n*PARAMETER\nR X              2.0\n"
+    for head in ("", "*PARAMETER_DUPLICATION\n         3\n"):
+        path.write_text(head + body)
+        with pytest.raises(InputError, match="defined twice") as info:
+            read_deck(path)
+        assert info.value.line == head.count("\n") + 4
+
+
+def test_generated_ranges_stay_ranges(tmp_path):
+    """A _GENERATE range is never expanded: 5..9999999999 costs nothing, and the set is the ids
+    that exist (LS-DYNA ran its unit test with 1000001..1004800 over 25 nodes)."""
+    path = tmp_path / "g.k"
+    path.write_text("*SET_NODE_LIST_GENERATE\n         1\n         59999999999\n"
+                    "*NODE\n       3\n       7\n  900000\n*SET_PART_LIST_GENERATE\n         2\n"
+                    "         1     99999\n*PART\np\n         4         1         1\n"
+                    "*SECTION_SPH\n         1\n*MAT_NULL\n         1    1000.0\n")
+    s = DeckReader(str(path)).read()
+    assert s.node_set(1).tolist() == [7, 900000]
+    assert s.part_set(2).tolist() == [4]
+    with pytest.raises(InputError, match="ends before it begins"):
+        path.write_text("*SET_NODE_LIST_GENERATE\n         1\n         5         4\n")
+        read_deck(path)

@@ -103,8 +103,8 @@ def test_cards_round_trip(tmp_path, case):
     s = scene.sections[3]
     for n in SECTION:
         want = val(sec[n], SECTION_DEFAULT[n])
-        if n == "death" and want == 0:
-            want = 1e20
+        if n in ("cslh", "hmin", "hmax", "death") and want == 0:
+            want = SECTION_DEFAULT[n] if n != "death" else 1e20  # LS-DYNA: 0 is the default
         assert getattr(s, n) == want, n
     assert s.sphkern == kernel
     m = scene.materials[4]

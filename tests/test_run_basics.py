@@ -164,7 +164,7 @@ def test_uniform_expansion_follows_deriv0_law(tmp_path):
     nid = np.arange(1, pts.shape[0] + 1)
     T = 0.25
     lines = ["*KEYWORD", "*CONTROL_TERMINATION", f10(T), "*CONTROL_SPH", f10(1, None, None, 2),
-             "*CONTROL_BULK_VISCOSITY", f10(0.0, 0.0),
+             "*CONTROL_BULK_VISCOSITY", f10(1e-20, 1e-20),
              "*DATABASE_BINARY_D3PLOT", f10(T / 5), "*PART", "cloud", f10(1, 1, 1, 1),
              "*SECTION_SPH", f10(1, 1.2, 0.2, 5.0),
              "*MAT_NULL", f10(1, 1.0, -1e9),

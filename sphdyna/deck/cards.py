@@ -64,6 +64,10 @@ class Keyword:
     extra: dict = field(default_factory=dict)  # constant attributes of this spelling
     build: Callable | None = None        # values -> keyword arguments of the model
     doc: str = ""
+    # a control that is read only to tell whether it asks for anything: (field, active(v),
+    # why it is refused when active, why it is skipped when not). No model, no store.
+    inert: tuple | None = None
+    lenient: bool = False                # cards past the declared ones are allowed
 
     def all_fields(self):
         for card in self.cards:
@@ -75,6 +79,8 @@ class Keyword:
         """A field's blank value, from the declaration or else the model dataclass."""
         if f.default is not MODEL:
             return f.default
+        if self.model is None:
+            return f.type()  # a control read only for its flags: blank is 0
         return _model_default(self.model, f.name)
 
 

@@ -12,11 +12,12 @@ from .cards import A, Card, F, I, Keyword, R, Store, UNUSED
 class FieldProblem(Exception):
     """Raised by a build hook; the reader adds FILE:LINE and the keyword."""
 
-    def __init__(self, field, message, row=None):
+    def __init__(self, field, message, row=None, line=None):
         super().__init__(message)
         self.field = field
         self.message = message
         self.row = row
+        self.line = line
 
 
 def card(*fields, **kw):
@@ -66,40 +67,50 @@ def _curve(v):
 
 
 def _id_list(v, names):
-    if not names:
-        return np.zeros(0, dtype=np.int64)
-    ids = np.column_stack([v[n] for n in names]).ravel()
-    return ids[ids != 0]
+    """Listed ids (zeros dropped), with the row line and column of each."""
+    if not names or len(v[names[0]]) == 0:
+        empty = np.zeros(0, dtype=np.int64)
+        return empty, empty, empty
+    ids = np.column_stack([v[n] for n in names])
+    rows, cols = np.nonzero(ids)
+    return ids[rows, cols], np.asarray(v["_line"])[rows], cols
 
 
 def _id_ranges(v, names):
+    """(begin, end) pairs; LS-DYNA's set is the ids in them that exist, so they stay ranges
+    (resolved by Scene.node_set / part_set) and a range may be as wide as the deck likes."""
     begins = np.column_stack([v[b] for b in names[0::2]]).ravel()
     ends = np.column_stack([v[e] for e in names[1::2]]).ravel()
+    lines = np.repeat(np.asarray(v["_line"]), len(names) // 2)
     used = (begins != 0) | (ends != 0)
-    begins, ends = begins[used], ends[used]
+    begins, ends, lines = begins[used], ends[used], lines[used]
     bad = ends < begins
     if bad.any():
         i = int(np.flatnonzero(bad)[0])
-        raise FieldProblem("e1", f"range {begins[i]}..{ends[i]} ends before it begins")
-    if len(begins) == 0:
-        return np.zeros(0, dtype=np.int64)
-    return np.concatenate([np.arange(b, e + 1, dtype=np.int64) for b, e in zip(begins, ends)])
+        raise FieldProblem("e1", f"range {begins[i]}..{ends[i]} ends before it begins",
+                           line=int(lines[i]))
+    return np.column_stack([begins, ends]).astype(np.int64).reshape(-1, 2)
 
 
 LIST8 = tuple(f"id{i}" for i in range(1, 9))
 RANGE8 = tuple(n for i in range(1, 5) for n in (f"b{i}", f"e{i}"))
 
 
-def _node_set(v):
+def _set(v, attr):
     out = dict(v)
-    out["nodes"] = _id_ranges(v, RANGE8) if v.get("generate") else _id_list(v, LIST8)
+    if v.get("generate"):
+        out["ranges"] = _id_ranges(v, RANGE8)
+    else:
+        out[attr], out["member_line"], out["member_col"] = _id_list(v, LIST8)
     return out
+
+
+def _node_set(v):
+    return _set(v, "nodes")
 
 
 def _part_set(v):
-    out = dict(v)
-    out["parts"] = _id_ranges(v, RANGE8) if v.get("generate") else _id_list(v, LIST8)
-    return out
+    return _set(v, "parts")
 
 
 def _mat010(v):
@@ -115,11 +126,13 @@ def _body_load_parts(v):
 
 # ----------------------------------------------------------------- shared card layouts
 
+# LS-DYNA reads 0 in CSLH, HMIN and HMAX as the default: R12.2.1's d3hsp of a deck with
+# HMIN = HMAX = 0.0 prints "Minimum smoothing length 0.2000E+00, Maximum 0.2000E+01"
 SECTION_SPH_CARD = card(
     I("secid", required=True, doc="section id"),
-    R("cslh", doc="smoothing length multiplier (>= 1)"),
-    R("hmin", doc="lower bound factor on h"),
-    R("hmax", doc="upper bound factor on h"),
+    R("cslh", zero=True, doc="smoothing length multiplier (>= 1)"),
+    R("hmin", zero=True, doc="lower bound factor on h"),
+    R("hmax", zero=True, doc="upper bound factor on h"),
     R("sphini", doc="initial h (0 = computed)"),
     R("death", zero=True, doc="section SPH end time"),
     R("start", doc="section SPH start time"),
@@ -171,14 +184,15 @@ DECLARATIONS: list[Keyword] = [
     Keyword("CONTROL_SPH", m.ControlSPH, store=Store("single", "sph"),
             cards=(card(I("ncbs", zero=True), I("boxid"), R("dt", zero=True),
                         I("idim", zero=True), I("nmneigh", zero=True), I("form"),
-                        R("start"), R("maxv")),
+                        R("start"), R("maxv", zero=True)),
                    card(I("cont"), I("deriv"), I("ini"), I("ishow"), I("ierod"),
                         I("icont"), I("iavis"), I("isymp", zero=True), optional=True),
-                   card(I("ithk"), I("istab"), R("ql"), UNUSED(), I("sphsort"),
+                   card(I("ithk"), I("istab"), R("ql", zero=True), UNUSED(), I("sphsort"),
                         I("ishift"), optional=True))),
     Keyword("CONTROL_BULK_VISCOSITY", m.ControlBulkViscosity,
             store=Store("single", "bulk_viscosity"),
-            cards=(card(R("q1"), R("q2"), I("type", zero=True), I("btype"), I("tstype")),)),
+            cards=(card(R("q1", zero=True), R("q2", zero=True), I("type", zero=True),
+                        I("btype"), I("tstype")),)),
 
     Keyword("SECTION_SPH", m.SectionSPH, store=Store("dict", "sections", "secid"),
             cards=(SECTION_SPH_CARD,), title_option=True),
@@ -271,8 +285,8 @@ DECLARATIONS: list[Keyword] = [
     Keyword("LOAD_BODY_PARTS", None, store=Store("value", "body_load_parts"),
             build=_body_load_parts, cards=(card(I("psid", required=True)),)),
     Keyword("DAMPING_GLOBAL", m.DampingGlobal, store=Store("single", "damping"),
-            cards=(card(I("lcid"), R("valdmp"), R("stx"), R("sty"), R("stz"),
-                        R("srx"), R("sry"), R("srz")),)),
+            cards=(card(I("lcid"), R("valdmp"), *(R(n, zero=True) for n in
+                                                  ("stx", "sty", "stz", "srx", "sry", "srz"))),)),
     Keyword("BOUNDARY_SPH_SYMMETRY_PLANE", m.SymmetryPlane,
             store=Store("list", "symmetry_planes"), repeat=True,
             doc="each card is one plane",
@@ -294,6 +308,27 @@ DECLARATIONS: list[Keyword] = [
                    card(R("vx"), R("vy"), R("vz"), R("vxr"), R("vyr"), R("vzr")),
                    card(R("vxe"), R("vye"), R("vze"), R("vxre"), R("vyre"), R("vzre"),
                         when=lambda v: v["nsidex"] > 0, when_doc="only when NSIDEX > 0"))),
+    Keyword("INITIAL_VELOCITY_GENERATION", m.InitialVelocityGeneration,
+            store=Store("list", "velocity_generations"),
+            cards=(card(I("id"), I("styp", zero=True), R("omega"), R("vx"), R("vy"), R("vz"),
+                        I("ivatn"), I("icid")),
+                   card(R("xc"), R("yc"), R("zc"), R("nx"), R("ny"), R("nz"), I("phase"),
+                        I("irigid")))),
+
+    # controls read only to learn whether they ask for anything in an SPH scene
+    *(Keyword(name, None, lenient=True, inert=(
+        "idrflg", lambda v: v["idrflg"] != 0, "dynamic relaxation (IDRFLG {v}) is not modelled",
+        "dynamic relaxation is off (IDRFLG 0)"),
+        cards=(card(I("nrcyck"), R("drtol"), R("drfctr"), R("drterm"), R("tssfdr"),
+                    I("irelal"), R("edttl"), I("idrflg")),))
+      for name in ("CONTROL_DYNAMIC_RELAXATION", "CONTROL_DAMPING")),
+    Keyword("CONTROL_SOLUTION", None, lenient=True, inert=(
+        "soln", lambda v: v["soln"] != 0, "a thermal solution (SOLN {v}) is not modelled",
+        "structural analysis only (SOLN 0)"), cards=(card(I("soln")),)),
+    Keyword("CONTROL_IMPLICIT_GENERAL", None, lenient=True, inert=(
+        "imflag", lambda v: v["imflag"] != 0, "implicit analysis (IMFLAG {v}) is not modelled",
+        "explicit analysis (IMFLAG 0)"), cards=(card(I("imflag"), R("dt0")),)),
+
     Keyword("DATABASE_BINARY_D3PLOT", m.DatabaseBinaryD3plot, store=Store("single", "d3plot"),
             cards=(card(R("dt"), I("lcdt"), I("beam"), I("npltc"), I("psetid")),
                    card(I("ioopt"), R("rate"), R("cutoff"), R("window"), I("type"), I("pset"),
@@ -314,17 +349,73 @@ def _registry():
 
 KEYWORDS: dict[str, Keyword] = _registry()
 
-# Keywords that only steer LS-DYNA's own output or bookkeeping: sphdyna writes its
-# own output, so they are skipped with one warning. Prefixes end with "_".
-OUTPUT_ONLY = (
-    "DATABASE_", "CONTROL_OUTPUT", "CONTROL_CPU", "CONTROL_ENERGY", "CONTROL_PARALLEL",
-    "CONTROL_MPP_", "COMMENT",
+# Keywords that change nothing in a scene sphdyna can run: read, skipped and named in one
+# warning. A prefix ends with "_". The first match wins.
+SKIPPED: tuple[tuple[str, str], ...] = (
+    ("DATABASE_", "output requests of LS-DYNA's own files; sphdyna writes its own output"),
+    ("CONTROL_OUTPUT", "output controls"),
+    ("CONTROL_CPU", "CPU-time limit"),
+    ("CONTROL_ENERGY", "energy reporting; sphdyna always computes its energy balance"),
+    ("CONTROL_PARALLEL", "parallel options; threads are set by NUMBA_NUM_THREADS"),
+    ("CONTROL_MPP_", "MPP decomposition options"),
+    ("COMMENT", "comment"),
+    ("CONTROL_CONTACT", "contact controls; the scene has no contact (planar rigid walls are "
+     "kinematic constraints, as LS-DYNA's default RWPNAL 0)"),
+    ("CONTROL_SHELL", "shell element controls; the scene has no shells"),
+    ("CONTROL_SOLID", "solid element controls; the scene has no solid elements"),
+    ("CONTROL_HOURGLASS", "hourglass control of elements; SPH particles have no hourglass "
+     "modes"),
+    ("HOURGLASS", "hourglass control of elements; SPH particles have no hourglass modes"),
+    ("CONTROL_ACCURACY", "element stress-update and implicit accuracy options"),
+    ("CONTROL_STRUCTURED", "writes LS-DYNA's structured input file"),
+    ("CONTROL_RIGID", "rigid-body controls; the scene has no rigid bodies"),
+    ("CONTROL_ADAPTIVE", "shell adaptivity"),
+    ("CONTROL_THERMAL_", "thermal solver controls; no thermal solution runs (SOLN 0)"),
+    ("MAT_THERMAL_", "thermal materials serve a thermal solution only; none runs (SOLN 0)"),
 )
 
+# Why a keyword that is neither declared nor skipped is refused. First match wins.
+REFUSED: tuple[tuple[str, str], ...] = (
+    ("MAT_RIGID", "rigid parts are not modelled yet"),
+    ("MAT_020", "rigid parts are not modelled yet"),
+    ("SECTION_", "only SPH sections are modelled (sphdyna runs SPH particles)"),
+    ("ELEMENT_", "only SPH elements are modelled (sphdyna runs SPH particles)"),
+    ("MAT_", "this material model is not modelled"),
+    ("EOS_", "this equation of state is not modelled"),
+    ("CONTACT_", "contact is not modelled yet"),
+    ("BOUNDARY_PRESCRIBED_MOTION", "prescribed motion is not modelled yet"),
+    ("CONSTRAINED_", "constraints are not modelled"),
+    ("INITIAL_", "this initial condition is not modelled"),
+    ("LOAD_", "this load is not modelled"),
+    ("PART_INERTIA", "rigid parts with given inertia are not modelled yet"),
+    ("PART_", "this part option is not modelled"),
+    ("DEFINE_SPH_", "this SPH particle definition is not modelled"),
+    ("DEFINE_", "this definition is not modelled"),
+    ("SET_", "this kind of set is not modelled"),
+    ("BOUNDARY_", "this boundary condition is not modelled"),
+    ("RIGIDWALL_", "only flat, fixed walls (*RIGIDWALL_PLANAR, _ID) are modelled"),
+    ("DAMPING_", "this damping is not modelled"),
+    ("INCLUDE_", "only a plain *INCLUDE is modelled"),
+    ("ALE_", "ALE is not modelled"),
+)
+REFUSED_DEFAULT = "keyword not modelled by sphdyna; it would change the physics"
 
-def is_output_only(name: str) -> bool:
-    for p in OUTPUT_ONLY:
-        if name == p or (p.endswith("_") and name.startswith(p)) \
-                or name.startswith(p + "_"):
-            return True
-    return False
+# Ids defined by refused keywords of these families, so a *PART that names one is not
+# reported as a dangling reference on top of the keyword itself.
+DEFINES = (("SECTION_", "sections"), ("MAT_", "materials"), ("EOS_", "eos"),
+           ("PART_", "parts"))
+
+
+def _first(table, name):
+    for p, why in table:
+        if name == p or (p.endswith("_") and name.startswith(p)) or name.startswith(p + "_"):
+            return why
+    return None
+
+
+def skip_reason(name: str) -> str | None:
+    return _first(SKIPPED, name)
+
+
+def refusal_reason(name: str) -> str:
+    return _first(REFUSED, name) or REFUSED_DEFAULT

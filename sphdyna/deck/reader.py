@@ -13,12 +13,15 @@ from sphdyna.model.scene import Scene
 
 from . import expr
 from .cards import Card, F, Keyword
-from .keywords import KEYWORDS, FieldProblem, is_output_only
+from .keywords import DEFINES, KEYWORDS, FieldProblem, refusal_reason, skip_reason
 from .numbers import parse_float, parse_int
 from .source import Block, include_names, load_text, split_blocks
 from .table import read_table
 
-CONTROL = {"KEYWORD", "TITLE", "END", "INCLUDE", "PARAMETER", "PARAMETER_EXPRESSION"}
+CONTROL = {"KEYWORD", "TITLE", "END", "INCLUDE", "PARAMETER", "PARAMETER_EXPRESSION",
+           "PARAMETER_DUPLICATION"}
+# *PARAMETER_DUPLICATION DFLAG: (warn, keep the new definition); 3 is an error
+_DFLAG = {1: (True, False), 2: (True, True), 4: (False, True), 5: (False, False)}
 _PARAM_TYPES = {"R": float, "I": int, "C": str}
 _USER_H = re.compile(r"^\$\s*sphdyna:\s*user_h\s*=\s*(\S+)\s*$", re.I)
 
@@ -47,7 +50,11 @@ class DeckReader:
         self.param_names: dict[str, str] = {}     # upper-case name -> name as first written
         self.fmt = _Format()
         self.title = ""
-        self.ignored: list[str] = []
+        self.skipped: list[tuple] = []        # (name, file, line, why)
+        self.unmodelled: list[InputError] = []
+        self.unmodelled_ids: dict = {}
+        self.dflag = 0                           # no *PARAMETER_DUPLICATION: duplicates are errors
+        self.notes: list[str] = []
         self.user_h = None
         self.files: list[str] = []
         self.singles: dict[str, object] = {}
@@ -135,18 +142,67 @@ class DeckReader:
             return
         if name in ("PARAMETER", "PARAMETER_EXPRESSION"):
             return self._parameters(block)
+        if name == "PARAMETER_DUPLICATION":
+            return self._duplication(block)
         kw, title, has_id = self._lookup(name)
         if kw is None:
-            if is_output_only(name):
-                self.ignored.append(f"*{name} ({block.file}:{block.line})")
-                return
-            raise InputError("keyword not supported by sphdyna; it would change the physics, "
-                             "so the deck cannot be run as written",
-                             file=block.file, line=block.line, keyword=name)
+            why = skip_reason(name)
+            if why:
+                self.skipped.append((name, block.file, block.line, why))
+            else:
+                self._unmodelled(block)
+            return
         fmt = _Format(long=(self.fmt.long or block.suffix == "+") and block.suffix != "-",
                       i10=self.fmt.i10 or block.suffix == "%")
         for values in self._interpret(kw, block, title, has_id, fmt):
-            self._store(kw, block, values)
+            if kw.inert:
+                self._inert(kw, block, values)
+            else:
+                self._store(kw, block, values)
+
+    def _unmodelled(self, block):
+        """Note a keyword sphdyna does not model; reading goes on so that every one is
+        reported at once. The id it defines (SECID, MID, EOSID) is kept so that a *PART
+        naming it is not a dangling reference as well."""
+        self.unmodelled.append(InputError(refusal_reason(block.name), file=block.file,
+                                          line=block.line, keyword=block.name))
+        kind = next((k for p, k in DEFINES if block.name.startswith(p)), None)
+        # *PART_... and _TITLE variants put a heading line before the card with the id
+        titled = block.name.endswith("_TITLE") or kind == "parts"
+        rows = block.rows[1:] if titled else block.rows
+        if kind and rows:
+            first = rows[0].split(",")[0] if "," in rows[0] else rows[0][:10]
+            try:
+                ident = parse_int("".join(first.split()))
+            except ValueError:
+                return
+            self.unmodelled_ids[(kind, ident)] = (block.name, block.file, block.line)
+
+    def _inert(self, kw, block, values):
+        name, active, refused, skipped = kw.inert
+        v = values[name]
+        if active(values):
+            line = values.get("_lines", {}).get(name, block.line)
+            self.unmodelled.append(InputError(refused.format(v=v), file=block.file, line=line,
+                                              keyword=block.name, field=name))
+        else:
+            self.skipped.append((block.name, block.file, block.line, skipped))
+
+    def _duplication(self, block):
+        at = next((i for i, r in enumerate(block.rows) if r.strip()), None)
+        text = block.rows[at] if at is not None else ""
+        line = block.rowlines[at] if at is not None else block.line
+        field = text.split(",")[0] if "," in text else text[:10]
+        try:
+            dflag = parse_int("".join(field.split())) if field.strip() else 1
+        except ValueError as exc:
+            raise InputError(str(exc), file=block.file, line=line, keyword=block.name,
+                             field="dflag") from None
+        dflag = dflag or 1
+        if dflag not in (1, 2, 3, 4, 5):
+            raise InputError(f"DFLAG {dflag}: expected 1 to 5", file=block.file, line=line,
+                             keyword=block.name, field="dflag")
+        self.dflag = dflag
 
     def _keyword_options(self, block):
         for tok in block.options:
@@ -174,6 +230,7 @@ class DeckReader:
             if not rows:
                 raise self._err(block, None, "the _TITLE option needs a title line", None, kw)
             base["title"] = rows[0].strip()
+            base["_lines"] = {"title": lines[0]}
             pos = 1
         if has_id:
             id_card = Card((F(kw.id_fields[0], 10, int, 0), F(kw.id_fields[1], 70, str, "")))
@@ -184,7 +241,7 @@ class DeckReader:
                 if not rows[pos].strip():
                     pos += 1
                     continue
-                values = dict(base)
+                values = dict(base, _lines=dict(base.get("_lines", {})))
                 pos = self._cards(kw, kw.cards, block, pos, values, fmt)
                 out.append(values)
             return out
@@ -193,7 +250,7 @@ class DeckReader:
         if kw.table is not None:
             values.update(self._table(kw, block, pos, fmt))
             pos = len(rows)
-        for i in range(pos, len(rows)):
+        for i in range(pos, len(rows) if not kw.lenient else pos):
             if rows[i].strip():
                 raise InputError(f"unexpected data line: *{kw.name} has "
                                  f"{len(kw.cards)} card(s)", file=block.file,
@@ -223,6 +280,10 @@ class DeckReader:
                 values[f.name] = rows[pos].strip()
             else:
                 values.update(self._row(kw, card.fields, block, pos, fmt))
+            lines = values.setdefault("_lines", {})
+            for f in card.fields:
+                if f.name:
+                    lines[f.name] = block.rowlines[pos]
             pos += 1
         return pos
 
@@ -264,6 +325,9 @@ class DeckReader:
                 raise InputError("required field is blank", file=block.file, line=line,
                                  keyword=block.name, field=f.name)
             return default
+        if f.type is not str and not s.startswith(("&", "-&")):
+            # LS-DYNA reads numeric fields with blanks ignored (Fortran BN): `0 0.` is 0.0
+            s = "".join(s.split())
         try:
             if s.startswith("&") or s.startswith("-&"):
                 value = self._param_value(s, f.type)
@@ -363,8 +427,18 @@ class DeckReader:
                              line=line, keyword=block.name, field=field)
         key = name.upper()
         if key in self.params:
-            raise InputError(f"parameter {name} is defined twice", file=block.file, line=line,
-                             keyword=block.name, field=field)
+            if self.dflag in (0, 3):
+                raise InputError(f"parameter {name} is defined twice (*PARAMETER_DUPLICATION "
+                                 "DFLAG 1, 2, 4 or 5 accepts that)", file=block.file,
+                                 line=line, keyword=block.name, field=field)
+            warn, keep_new = _DFLAG[self.dflag]
+            if warn:
+                self.notes.append(f"{block.file}:{line}: parameter {name} is defined again; "
+                                  + ("the new value is used" if keep_new else
+                                     "the first value is kept") + " (*PARAMETER_DUPLICATION "
+                                  f"DFLAG {self.dflag})")
+            if not keep_new:
+                return
         ptype = _PARAM_TYPES[kind]
         raw = val.strip()
         source = "value"
@@ -402,7 +476,7 @@ class DeckReader:
         try:
             kwargs = kw.build(values) if kw.build else values
         except FieldProblem as p:
-            line = block.line
+            line = p.line or block.line
             if p.row is not None and "_line" in values:
                 line = int(values["_line"][p.row])
             raise InputError(p.message, file=block.file, line=line, keyword=block.name,
@@ -410,13 +484,15 @@ class DeckReader:
         st = kw.store
         if st.kind == "value":
             self.values[st.attr] = kwargs
-            self.values[st.attr + "_loc"] = loc
+            first = kw.cards[0].fields[0].name
+            self.values[st.attr + "_loc"] = (block.file,
+                                             values.get("_lines", {}).get(first, block.line))
             return
         if st.kind == "table":
             self.tables.setdefault(st.attr, []).append(
                 (kw, kwargs, self._file_index(block.file), block.line))
             return
-        obj = _make(kw.model, kwargs, loc)
+        obj = _make(kw.model, kwargs, loc, block.name)
         if st.kind == "single":
             if st.attr in self.singles:
                 first = self.singles[st.attr].loc
@@ -442,22 +518,33 @@ class DeckReader:
         kwargs.update(self.values)
         for attr, parts in self.tables.items():
             kwargs[attr] = _merge_tables(parts, self.files)
-        warnings = []
-        if self.ignored:
-            warnings.append("ignored keywords that only control LS-DYNA's own output: "
-                            + ", ".join(self.ignored))
+        warnings = list(self.notes)
+        if self.skipped:
+            warnings.append(skipped_warning(self.skipped))
         scene = Scene(
             title=self.title, source=self.path,
             deck_dir=os.path.dirname(os.path.abspath(self.path)),
             parameters={self.param_names[k]: v for k, v in self.params.items()},
-            warnings=warnings, user_h=self.user_h, loc=(self.path, 1), **kwargs,
+            warnings=warnings, user_h=self.user_h, loc=(self.path, 1),
+            skipped=list(self.skipped), unmodelled=list(self.unmodelled),
+            unmodelled_ids=dict(self.unmodelled_ids), **kwargs,
         )
         return scene
 
 
-def _make(model, kwargs, loc):
-    names = {f.name for f in dataclasses.fields(model)}
-    return model(**{k: v for k, v in kwargs.items() if k in names}, loc=loc)
+def skipped_warning(skipped) -> str:
+    """One line naming every skipped keyword, grouped by why it changes nothing."""
+    groups: dict[str, list[str]] = {}
+    for name, file, line, why in skipped:
+        groups.setdefault(why, []).append(f"*{name} ({file}:{line})")
+    return "skipped keywords that change nothing in this scene: " + "; ".join(
+        f"{', '.join(names)}: {why}" for why, names in groups.items())
+
+
+def _make(model, kwargs, loc, spelled):
+    names = {f.name for f in dataclasses.fields(model)} - {"loc", "keyword", "lines"}
+    return model(**{k: v for k, v in kwargs.items() if k in names}, loc=loc, keyword=spelled,
+                 lines=kwargs.get("_lines", {}))
 
 
 def _merge_tables(parts, files):

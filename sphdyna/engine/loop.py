@@ -177,15 +177,23 @@ class Simulation:
             self._buf = np.empty((blocks, n, forces.NACC))
         return self._buf
 
+    def tssfac(self):
+        """TSSFAC now: the constant, or the curve -TSSFAC of time (*CONTROL_TIMESTEP)."""
+        cfg = self.cfg
+        return cfg.tssfac_curve(self.t) if cfg.tssfac_curve is not None else cfg.tssfac
+
     def stable_dt(self):
         cfg, st = self.cfg, self.st
         n = st.n
-        dt = cfg.tssfac * CFL_SPH * integrate.signal_dt(n, st.h, self.c_all[:n], st.v)
+        tss = self.tssfac()
+        dt = tss * CFL_SPH * integrate.signal_dt(n, st.h, self.c_all[:n], st.v)
         if cfg.with_visc:
             nu = st.visc / st.rho
             numax = float(nu.max())
             if numax > 0:
-                dt = min(dt, cfg.tssfac * 0.125 * float(st.h.min()) ** 2 / numax)
+                dt = min(dt, tss * 0.125 * float(st.h.min()) ** 2 / numax)
+        if cfg.dt_max_curve is not None:
+            dt = min(dt, cfg.dt_max_curve(self.t))  # LCTM: the largest step allowed at t
         if self.cycle == 0 and cfg.dtinit > 0:
             dt = min(dt, cfg.dtinit)
         return dt
@@ -245,7 +253,7 @@ class Simulation:
         if reason:
             raise RunError(f"the run became unstable at t={self.t:.6g} (cycle {self.cycle}, "
                            f"dt={self.dt:.3g}): {reason}; reduce TSSFAC in "
-                           "*CONTROL_TIMESTEP (now {:.3g})".format(cfg.tssfac))
+                           "*CONTROL_TIMESTEP (now {:.3g})".format(self.tssfac()))
 
     # ---- output --------------------------------------------------------------------------
     def _nearest(self):

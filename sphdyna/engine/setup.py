@@ -5,13 +5,13 @@ and numbers. It decides once which physics terms the scene needs.
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from sphdyna.model import (EosGruneisen, EosIdealGas, EosLinearPolynomial, EosMurnaghan,
-                           InputError, MatNull)
+                           InputError)
+from sphdyna.model.validate import keyword_name
 from . import eos as eosmod
 from .boundaries import RIGID, SYMMETRY
 from .kernels import SUPPORT
@@ -58,6 +58,9 @@ class RunConfig:
     supp: float
     tssfac: float
     dtinit: float
+    tssfac_curve: object         # Curve of t when TSSFAC < 0 (its id is -TSSFAC), else None
+    dt_max_curve: object         # LCTM: Curve of the largest step against t, else None
+    dtmin: float                 # stop when the step falls below DTMIN x the first step
     endtim: float
     endcyc: int
     deriv: int
@@ -130,8 +133,34 @@ class State:
             setattr(self, name, np.ascontiguousarray(getattr(self, name)[order]))
 
 
+def _part_h0(scene, x, pids, part_index):
+    """h0 per part (index of ``pids``), as LS-DYNA: CSLH x the largest nearest distance."""
+    secs = [scene.sections[scene.parts[p].secid] for p in pids]
+    cslh = np.array([sec.cslh for sec in secs])
+    sphini = np.array([sec.sphini for sec in secs])
+    try:
+        return initial_h(x, part_index, cslh, sphini)
+    except H0Error as exc:
+        raise _err(secs[exc.part], keyword_name(secs[exc.part]), "SPHINI",
+                   f"part {pids[exc.part]}: cannot compute h0 ({exc.reason})") from None
+
+
+def part_h0(scene) -> dict[int, float]:
+    """h0 per part id, computed exactly as a run computes it (`sphdyna check`)."""
+    pts = scene.particles()
+    # parts whose section is not modelled (listed among the deck's problems) have no h0
+    pids = [int(p) for p in np.unique(pts.pid) if scene.parts[int(p)].secid in scene.sections]
+    if not pids:
+        return {}
+    keep = np.isin(pts.pid, pids)
+    part_index = np.searchsorted(np.array(pids), pts.pid[keep]).astype(np.int64)
+    dim = 3 if scene.sph.idim == 3 else 2
+    h0 = _part_h0(scene, np.ascontiguousarray(pts.x[keep][:, :dim]), pids, part_index)
+    return {p: float(h) for p, h in zip(pids, h0)}
+
+
 def _err(rec, keyword, fieldname, msg):
-    file, line = getattr(rec, "loc", (None, None)) or (None, None)
+    file, line = rec.where(fieldname) if hasattr(rec, "where") else (None, None)
     return InputError(msg, file=file, line=line, keyword=keyword, field=fieldname)
 
 
@@ -140,23 +169,14 @@ def _eos_row(e, rec_kw):
     prm = np.zeros(eosmod.NPARAM)
     if isinstance(e, EosMurnaghan):
         prm[0], prm[1] = e.gamma, e.k0
-        if e.k0 <= 0:
-            raise _err(e, "EOS_MURNAGHAN", "K0", "must be positive")
         return eosmod.MURNAGHAN, prm, 0.0, e.v0
     if isinstance(e, EosLinearPolynomial):
         prm[:7] = [e.c0, e.c1, e.c2, e.c3, e.c4, e.c5, e.c6]
         return eosmod.LINEAR_POLYNOMIAL, prm, e.e0, e.v0
     if isinstance(e, EosGruneisen):
-        if getattr(e, "lcid", 0):
-            raise _err(e, "EOS_GRUNEISEN", "LCID", "energy deposition curves are not modelled")
         prm[:6] = [e.c, e.s1, e.s2, e.s3, e.gamao, e.a]
         return eosmod.GRUNEISEN, prm, e.e0, e.v0
     if isinstance(e, EosIdealGas):
-        if e.cv0 <= 0 or e.cp0 <= e.cv0:
-            raise _err(e, "EOS_IDEAL_GAS", "CP0", "needs 0 < CV0 < CP0")
-        if e.cl or e.cq or e.vc0:
-            raise _err(e, "EOS_IDEAL_GAS", "CL", "temperature-dependent heats and co-volume "
-                       "are not modelled; leave CL, CQ and VC0 blank")
         prm[0], prm[1] = e.cv0, e.cp0
         return eosmod.IDEAL_GAS, prm, e.cv0 * e.t0, e.v0
     raise _err(e, rec_kw, None, f"EOS type {type(e).__name__} is not supported by the engine")
@@ -164,8 +184,6 @@ def _eos_row(e, rec_kw):
 
 def build(scene, user_h=None) -> tuple[RunConfig, State]:
     sph = scene.sph
-    if sph.idim == -2:
-        raise _err(sph, "CONTROL_SPH", "IDIM", "2D axisymmetric SPH (IDIM=-2) is not modelled")
     dim = 2 if sph.idim == 2 else 3
     pts = scene.particles()
     n = pts.nid.shape[0]
@@ -201,12 +219,6 @@ def build(scene, user_h=None) -> tuple[RunConfig, State]:
         part = scene.parts[pid]
         sec = scene.sections[part.secid]
         mat = scene.materials[part.mid]
-        if not isinstance(mat, MatNull):
-            raise _err(mat, type(mat).__name__, None,
-                       f"part {pid}: materials with strength are read but the engine runs "
-                       "fluids only (*MAT_NULL + *EOS_*) so far")
-        if mat.terod or mat.cerod:
-            raise _err(mat, "MAT_NULL", "TEROD", "erosion is not modelled; leave TEROD/CEROD 0")
         eos = scene.eos[part.eosid]
         if part.eosid not in eos_ids:
             kind, prm, e0, v0 = _eos_row(eos, "EOS")
@@ -232,23 +244,12 @@ def build(scene, user_h=None) -> tuple[RunConfig, State]:
         c0sq_p[k] = max(ck * ck, 1e-300)
         # density diffusion is for liquids; a gas keeps its contact discontinuities sharp
         diffuse_p[k] = kind != eosmod.IDEAL_GAS and ck > 0
-    if len(kerns) > 1:
-        raise InputError(f"all SPH sections must use the same SPHKERN (found {sorted(kerns)})",
-                         file=scene.source)
-    kern = kerns.pop()
-    if kern in (2, 3) and dim == 2:
-        raise InputError("SPHKERN 2 and 3 are 3D-only kernels (LS-DYNA restriction)",
-                         file=scene.source, keyword="SECTION_SPH", field="SPHKERN")
+    kern = kerns.pop()  # one kernel per run (model.support refuses a mix)
     supp = SUPPORT[kern]
 
     # MASS of a 2D deck is per unit thickness (docs/theory.md)
     mass = np.ascontiguousarray(pts.mass, dtype=np.float64)
-    try:
-        h0_part = initial_h(x, part_index, cslh, sphini)
-    except H0Error as exc:
-        pid = pids[exc.part]
-        raise _err(scene.sections[scene.parts[pid].secid], "SECTION_SPH", "SPHINI",
-                   f"part {pid}: cannot compute h0 ({exc.reason})") from None
+    h0_part = _part_h0(scene, x, pids, part_index)
     h0 = h0_part[part_index]
 
     eos_kind = np.array([r[0] for r in eos_rows], dtype=np.int64)
@@ -267,28 +268,16 @@ def build(scene, user_h=None) -> tuple[RunConfig, State]:
         head = np.array([sp.vhx, sp.vhy, sp.vhz])
         planes.append((sp, "BOUNDARY_SPH_SYMMETRY_PLANE", tail, head, 0.0, SYMMETRY, None))
     for rw in scene.rigidwalls:
-        if rw.nsidex or rw.boxid or rw.birth or rw.death < 1e19 or rw.wvel or rw.offset:
-            raise _err(rw, "RIGIDWALL_PLANAR", "NSIDEX",
-                       "only NSID, the plane and FRIC are modelled; leave NSIDEX, BOXID, "
-                       "OFFSET, BIRTH, DEATH and WVEL at their defaults")
         tail = np.array([rw.xt, rw.yt, rw.zt])
         head = np.array([rw.xh, rw.yh, rw.zh])
         fric = {2.0: 0.0, 3.0: 1.0}.get(float(rw.fric), float(rw.fric))
         planes.append((rw, "RIGIDWALL_PLANAR", tail, head, fric, RIGID, rw.nsid))
-    if len(planes) > 62:
-        raise InputError("at most 62 wall planes are supported", file=scene.source)
     plane_p, plane_n, plane_f, plane_k = [], [], [], []
     for k, (rec, kw, tail, head, fric, kind, nsid) in enumerate(planes):
         nrm = head - tail
         if dim == 2:
-            if abs(nrm[2]) > 1e-12 * max(1.0, np.linalg.norm(nrm)):
-                raise _err(rec, kw, "VHZ" if kind == SYMMETRY else "ZH",
-                           "in a 2D deck a wall's normal must lie in the x-y plane")
-            nrm, tail = nrm[:2], tail[:2]
+            nrm, tail = nrm[:2], tail[:2]  # validate: a 2D wall's normal lies in x-y
         ln = np.linalg.norm(nrm)
-        if ln == 0:
-            raise _err(rec, kw, "VHX" if kind == SYMMETRY else "XH",
-                       "tail and head coincide: the plane has no normal")
         plane_p.append(tail)
         plane_n.append(nrm / ln)
         plane_f.append(fric)
@@ -310,15 +299,10 @@ def build(scene, user_h=None) -> tuple[RunConfig, State]:
     # body loads
     loads = []
     for lb in scene.body_loads:
-        if lb.dof == 2 and dim == 2:
-            raise _err(lb, "LOAD_BODY_Z", "LCID", "a 2D deck (IDIM=2) lies in the x-y plane: "
-                       "use *LOAD_BODY_Y for gravity")
-        if lb.lciddr or lb.cid:
-            raise _err(lb, "LOAD_BODY", "LCIDDR", "LCIDDR and CID are not modelled")
         loads.append(BodyLoad(lb.dof, lb.sf, _curve(scene, lb.lcid)))
     loaded = np.ones(n, dtype=bool)
     if scene.body_load_parts:
-        loaded = np.isin(pts.pid, scene.part_sets[scene.body_load_parts].parts)
+        loaded = np.isin(pts.pid, scene.part_set(scene.body_load_parts))
 
     damping, damping_curve, dscale = 0.0, None, np.ones(dim)
     if scene.damping is not None:
@@ -326,8 +310,7 @@ def build(scene, user_h=None) -> tuple[RunConfig, State]:
         if d.lcid:
             damping_curve = _curve(scene, d.lcid)
         damping = d.valdmp
-        # STX..STZ = 0 means "not scaled" (our choice, docs/theory.md)
-        dscale = np.array([s if s else 1.0 for s in (d.stx, d.sty, d.stz)][:dim])
+        dscale = np.array([d.stx, d.sty, d.stz][:dim])
 
     bv = scene.bulk_viscosity
     alpha, beta = float(bv.q2), float(bv.q1)
@@ -344,6 +327,7 @@ def build(scene, user_h=None) -> tuple[RunConfig, State]:
 
     ts = scene.timestep
     tss = ts.tssfac if ts.tssfac > 0 else 0.9
+    tss_curve = _curve(scene, int(-ts.tssfac)) if ts.tssfac < 0 else None
 
     parts = []
     for k, pid in enumerate(pids):
@@ -379,7 +363,9 @@ def build(scene, user_h=None) -> tuple[RunConfig, State]:
         diffuse=diffuse_p[part_index].copy(),
     )
     cfg = RunConfig(
-        dim=dim, kern=kern, supp=supp, tssfac=tss, dtinit=ts.dtinit, endtim=endtim,
+        dim=dim, kern=kern, supp=supp, tssfac=tss, dtinit=ts.dtinit, tssfac_curve=tss_curve,
+        dt_max_curve=_curve(scene, ts.lctm), dtmin=term.dtmin if term is not None else 0.0,
+        endtim=endtim,
         endcyc=endcyc, deriv=int(sph.deriv), alpha=alpha, beta=beta,
         with_av=(alpha > 0 or beta > 0), with_visc=bool(np.any(mu_p > 0)),
         with_energy=with_energy, cross_parts=(int(sph.cont) == 0), body_loads=loads,
@@ -411,9 +397,9 @@ def _curve(scene, lcid):
 
 
 def _initial_velocities(scene, pts, v, dim):
+    """*INITIAL_VELOCITY in deck order, then *INITIAL_VELOCITY_GENERATION, then
+    *INITIAL_VELOCITY_NODE: the most specific is applied last and wins."""
     for iv in scene.initial_velocities:
-        if iv.irigid or iv.icid:
-            raise _err(iv, "INITIAL_VELOCITY", "IRIGID", "IRIGID and ICID are not modelled")
         sel = np.ones(pts.nid.shape[0], dtype=bool) if not iv.nsid \
             else np.isin(pts.nid, scene.node_set(iv.nsid))
         if iv.boxid:
@@ -427,6 +413,14 @@ def _initial_velocities(scene, pts, v, dim):
             v[ex] = np.array([iv.vxe, iv.vye, iv.vze])[:dim]
             sel &= ~ex
         v[sel] = vel
+    for g in scene.velocity_generations:
+        if g.id == 0:
+            sel = np.ones(pts.nid.shape[0], dtype=bool)
+        elif g.styp == 3:
+            sel = np.isin(pts.nid, scene.node_set(g.id))
+        else:
+            sel = np.isin(pts.pid, scene.part_set(g.id) if g.styp == 1 else [g.id])
+        v[sel] = g.velocity(pts.x[sel])[:, :dim]
     ivn = scene.initial_velocity_nodes
     if ivn.nid.size:
         idx, ok = _rows_of(pts.nid, ivn.nid)

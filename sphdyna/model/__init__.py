@@ -5,6 +5,7 @@ from .keywords import (
     ControlBulkViscosity, ControlSPH, ControlTermination, ControlTimestep, DampingGlobal,
     DatabaseBinaryD3plot, DatabaseGlstat, DefineBox, DefineCurve, DefineSphMeshBox,
     EosGruneisen, EosIdealGas, EosLinearPolynomial, EosMurnaghan, InitialVelocity,
+    InitialVelocityGeneration,
     InitialVelocityNodes, LoadBody, MatElastic, MatElasticPlasticHydro, MatNull,
     MatPlasticKinematic, Nodes, NodeSet, Part, PartSet, RigidwallPlanar, SectionSPH,
     SpcNode, SpcSet, SphElements, SymmetryPlane,
@@ -20,6 +21,7 @@ __all__ = [
     "MatElasticPlasticHydro", "EosLinearPolynomial", "EosGruneisen", "EosMurnaghan",
     "EosIdealGas", "Nodes", "SphElements", "DefineSphMeshBox", "DefineCurve", "DefineBox",
     "LoadBody", "DampingGlobal", "SymmetryPlane", "SpcNode", "SpcSet", "NodeSet", "PartSet",
-    "RigidwallPlanar", "InitialVelocity", "InitialVelocityNodes", "DatabaseBinaryD3plot",
+    "RigidwallPlanar", "InitialVelocity", "InitialVelocityGeneration", "InitialVelocityNodes",
+    "DatabaseBinaryD3plot",
     "DatabaseGlstat",
 ]

@@ -33,3 +33,21 @@ class InputError(Exception):
 
     def __reduce__(self):
         return (InputError, (self.message, self.file, self.line, self.keyword, self.field))
+
+
+class InputErrors(InputError):
+    """Several problems found at once: every keyword and field a deck asks for that
+    sphdyna does not model. ``problems`` are InputErrors, one line each; ``str()`` is
+    the first one followed by a count, so a one-line report stays one line."""
+
+    def __init__(self, problems):
+        self.problems = list(problems)
+        first = self.problems[0]
+        n = len(self.problems)
+        more = f" (and {n - 1} more: {n} things this deck asks for are not modelled)" \
+            if n > 1 else ""
+        super().__init__(first.message + more, first.file, first.line, first.keyword,
+                         first.field)
+
+    def __reduce__(self):
+        return (InputErrors, (self.problems,))

@@ -17,6 +17,23 @@ Loc = tuple[str, int]
 NOLOC: Loc = ("", 0)
 
 
+@dataclass(kw_only=True)
+class Record:
+    """What every keyword object carries besides its fields.
+
+    loc: (file, line) of the keyword line; keyword: the name as the deck spells it
+    (``MAT_003``, ``SECTION_SPH_TITLE``), for messages; lines: field name -> line of the
+    card that holds it, so a check can point at the field itself.
+    """
+    loc: Loc = NOLOC
+    keyword: str = ""
+    lines: dict = field(default_factory=dict, repr=False, compare=False)
+
+    def where(self, name: str | None = None) -> Loc:
+        line = self.lines.get(name.lower()) if name else None
+        return (self.loc[0], line) if line else self.loc
+
+
 def _i64():
     return np.zeros(0, dtype=np.int64)
 
@@ -32,18 +49,17 @@ def _ints():
 # ----------------------------------------------------------------- controls
 
 @dataclass(kw_only=True)
-class ControlTermination:
+class ControlTermination(Record):
     endtim: float = 0.0
     endcyc: int = 0
     dtmin: float = 0.0
     endeng: float = 0.0
     endmas: float = 1.0e8
     nosol: int = 0
-    loc: Loc = NOLOC
 
 
 @dataclass(kw_only=True)
-class ControlTimestep:
+class ControlTimestep(Record):
     dtinit: float = 0.0
     tssfac: float = 0.9
     isdo: int = 0
@@ -62,11 +78,10 @@ class ControlTimestep:
     igado: int = 0
     dtusr: float = 0.0
     dtdynv: float = 0.0
-    loc: Loc = NOLOC
 
 
 @dataclass(kw_only=True)
-class ControlSPH:
+class ControlSPH(Record):
     ncbs: int = 1
     boxid: int = 0
     dt: float = 1.0e20
@@ -88,7 +103,6 @@ class ControlSPH:
     ql: float = 0.01
     sphsort: int = 0
     ishift: int = 0
-    loc: Loc = NOLOC
 
     @property
     def dim(self) -> int:
@@ -97,19 +111,18 @@ class ControlSPH:
 
 
 @dataclass(kw_only=True)
-class ControlBulkViscosity:
+class ControlBulkViscosity(Record):
     q1: float = 1.5
     q2: float = 0.06
     type: int = 1
     btype: int = 0
     tstype: int = 0
-    loc: Loc = NOLOC
 
 
 # ----------------------------------------------------------------- sections, parts
 
 @dataclass(kw_only=True)
-class SectionSPH:
+class SectionSPH(Record):
     secid: int
     cslh: float = 1.2
     hmin: float = 0.2
@@ -121,11 +134,10 @@ class SectionSPH:
     title: str = ""
     user: bool = False
     interaction: bool = False
-    loc: Loc = NOLOC
 
 
 @dataclass(kw_only=True)
-class Part:
+class Part(Record):
     pid: int
     secid: int
     mid: int = 0
@@ -135,7 +147,6 @@ class Part:
     adpopt: int = 0
     tmid: int = 0
     heading: str = ""
-    loc: Loc = NOLOC
 
     @property
     def title(self) -> str:
@@ -145,7 +156,7 @@ class Part:
 # ----------------------------------------------------------------- materials
 
 @dataclass(kw_only=True)
-class MatNull:
+class MatNull(Record):
     """PC: a blank or zero pressure cutoff is stored as -inf (no cutoff)."""
     mid: int
     ro: float = 0.0
@@ -156,12 +167,11 @@ class MatNull:
     ym: float = 0.0
     pr: float = 0.0
     title: str = ""
-    loc: Loc = NOLOC
     needs_eos = True
 
 
 @dataclass(kw_only=True)
-class MatElastic:
+class MatElastic(Record):
     mid: int
     ro: float = 0.0
     e: float = 0.0
@@ -172,12 +182,11 @@ class MatElastic:
     cnvt: float = 0.001
     iterlm: int = 3
     title: str = ""
-    loc: Loc = NOLOC
     needs_eos = False
 
 
 @dataclass(kw_only=True)
-class MatPlasticKinematic:
+class MatPlasticKinematic(Record):
     mid: int
     ro: float = 0.0
     e: float = 0.0
@@ -190,12 +199,11 @@ class MatPlasticKinematic:
     fs: float = 0.0
     vp: float = 0.0
     title: str = ""
-    loc: Loc = NOLOC
     needs_eos = False
 
 
 @dataclass(kw_only=True)
-class MatElasticPlasticHydro:
+class MatElasticPlasticHydro(Record):
     """PC: zero is stored as -inf (no cutoff), as the manual documents."""
     mid: int
     ro: float = 0.0
@@ -208,14 +216,13 @@ class MatElasticPlasticHydro:
     eps: np.ndarray = field(default_factory=lambda: np.zeros(16))
     es: np.ndarray = field(default_factory=lambda: np.zeros(16))
     title: str = ""
-    loc: Loc = NOLOC
     needs_eos = True
 
 
 # ----------------------------------------------------------------- equations of state
 
 @dataclass(kw_only=True)
-class EosLinearPolynomial:
+class EosLinearPolynomial(Record):
     eosid: int
     c0: float = 0.0
     c1: float = 0.0
@@ -227,11 +234,10 @@ class EosLinearPolynomial:
     e0: float = 0.0
     v0: float = 1.0
     title: str = ""
-    loc: Loc = NOLOC
 
 
 @dataclass(kw_only=True)
-class EosGruneisen:
+class EosGruneisen(Record):
     eosid: int
     c: float = 0.0
     s1: float = 0.0
@@ -243,21 +249,19 @@ class EosGruneisen:
     v0: float = 1.0
     lcid: int = 0
     title: str = ""
-    loc: Loc = NOLOC
 
 
 @dataclass(kw_only=True)
-class EosMurnaghan:
+class EosMurnaghan(Record):
     eosid: int
     gamma: float = 0.0
     k0: float = 0.0
     v0: float = 1.0
     title: str = ""
-    loc: Loc = NOLOC
 
 
 @dataclass(kw_only=True)
-class EosIdealGas:
+class EosIdealGas(Record):
     eosid: int
     cv0: float = 0.0
     cp0: float = 0.0
@@ -268,18 +272,16 @@ class EosIdealGas:
     vc0: float = 0.0
     adiab: int = 0
     title: str = ""
-    loc: Loc = NOLOC
 
 
 # ----------------------------------------------------------------- tables
 
 @dataclass(kw_only=True)
-class _Rows:
+class _Rows(Record):
     """Where each table row came from, so checks can name FILE:LINE."""
     line: np.ndarray = _ints()
     file_index: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int32))
     files: tuple[str, ...] = ()
-    loc: Loc = NOLOC
 
     def where(self, i: int) -> Loc:
         if len(self.line) == 0:
@@ -323,7 +325,7 @@ class InitialVelocityNodes(_Rows):
 # ----------------------------------------------------------------- geometry helpers
 
 @dataclass(kw_only=True)
-class DefineSphMeshBox:
+class DefineSphMeshBox(Record):
     xmin: float = 0.0
     ymin: float = 0.0
     zmin: float = 0.0
@@ -337,7 +339,6 @@ class DefineSphMeshBox:
     idseg: int = 0
     sfsp: float = 0.0
     title: str = ""
-    loc: Loc = NOLOC
 
     def count(self, idim: int) -> int:
         nz = self.nz if idim == 3 else 1
@@ -362,7 +363,7 @@ class DefineSphMeshBox:
 
 
 @dataclass(kw_only=True)
-class DefineCurve:
+class DefineCurve(Record):
     """Scaled curve: abscissa SFA*(A+OFFA), ordinate SFO*(O+OFFO)."""
     lcid: int
     sidr: int = 0
@@ -375,7 +376,6 @@ class DefineCurve:
     title: str = ""
     a: np.ndarray = _f64()
     o: np.ndarray = _f64()
-    loc: Loc = NOLOC
 
     def abscissa(self) -> np.ndarray:
         return self.sfa * (self.a + self.offa)
@@ -389,7 +389,7 @@ class DefineCurve:
 
 
 @dataclass(kw_only=True)
-class DefineBox:
+class DefineBox(Record):
     boxid: int
     xmn: float = 0.0
     xmx: float = 0.0
@@ -398,7 +398,6 @@ class DefineBox:
     zmn: float = 0.0
     zmx: float = 0.0
     title: str = ""
-    loc: Loc = NOLOC
 
     def contains(self, x: np.ndarray) -> np.ndarray:
         lo = np.array([self.xmn, self.ymn, self.zmn])
@@ -409,7 +408,7 @@ class DefineBox:
 # ----------------------------------------------------------------- loads, boundaries
 
 @dataclass(kw_only=True)
-class LoadBody:
+class LoadBody(Record):
     """dof: 0, 1, 2 for *LOAD_BODY_X, _Y, _Z."""
     dof: int
     lcid: int = 0
@@ -419,35 +418,34 @@ class LoadBody:
     yc: float = 0.0
     zc: float = 0.0
     cid: int = 0
-    loc: Loc = NOLOC
 
 
 @dataclass(kw_only=True)
-class DampingGlobal:
+class DampingGlobal(Record):
+    """STX..SRZ scale the damping per direction; 0 means 1 (LS-DYNA's d3hsp prints the
+    system damping scale factors as 0.1000E+01 when none is given)."""
     lcid: int = 0
     valdmp: float = 0.0
-    stx: float = 0.0
-    sty: float = 0.0
-    stz: float = 0.0
-    srx: float = 0.0
-    sry: float = 0.0
-    srz: float = 0.0
-    loc: Loc = NOLOC
+    stx: float = 1.0
+    sty: float = 1.0
+    stz: float = 1.0
+    srx: float = 1.0
+    sry: float = 1.0
+    srz: float = 1.0
 
 
 @dataclass(kw_only=True)
-class SymmetryPlane:
+class SymmetryPlane(Record):
     vtx: float = 0.0
     vty: float = 0.0
     vtz: float = 0.0
     vhx: float = 0.0
     vhy: float = 0.0
     vhz: float = 0.0
-    loc: Loc = NOLOC
 
 
 @dataclass(kw_only=True)
-class SpcNode:
+class SpcNode(Record):
     nid: int
     cid: int = 0
     dofx: int = 0
@@ -458,11 +456,10 @@ class SpcNode:
     dofrz: int = 0
     id: int = 0
     heading: str = ""
-    loc: Loc = NOLOC
 
 
 @dataclass(kw_only=True)
-class SpcSet:
+class SpcSet(Record):
     nsid: int
     cid: int = 0
     dofx: int = 0
@@ -473,11 +470,12 @@ class SpcSet:
     dofrz: int = 0
     id: int = 0
     heading: str = ""
-    loc: Loc = NOLOC
 
 
 @dataclass(kw_only=True)
-class NodeSet:
+class NodeSet(Record):
+    """*SET_NODE_LIST lists ids (``nodes``); _GENERATE gives ``ranges`` of ids, and the set
+    is the ids in them that exist (Scene.node_set)."""
     sid: int
     da1: float = 0.0
     da2: float = 0.0
@@ -486,12 +484,15 @@ class NodeSet:
     solver: str = "MECH"
     its: int = 0
     nodes: np.ndarray = _ints()
+    generate: bool = False
+    ranges: np.ndarray = field(default_factory=lambda: np.zeros((0, 2), dtype=np.int64))
+    member_line: np.ndarray = _ints()   # card line of each listed id
+    member_col: np.ndarray = _ints()    # its column, 0 for ID1 .. 7 for ID8
     title: str = ""
-    loc: Loc = NOLOC
 
 
 @dataclass(kw_only=True)
-class PartSet:
+class PartSet(Record):
     sid: int
     da1: float = 0.0
     da2: float = 0.0
@@ -499,12 +500,15 @@ class PartSet:
     da4: float = 0.0
     solver: str = "MECH"
     parts: np.ndarray = _ints()
+    generate: bool = False
+    ranges: np.ndarray = field(default_factory=lambda: np.zeros((0, 2), dtype=np.int64))
+    member_line: np.ndarray = _ints()   # card line of each listed id
+    member_col: np.ndarray = _ints()    # its column, 0 for ID1 .. 7 for ID8
     title: str = ""
-    loc: Loc = NOLOC
 
 
 @dataclass(kw_only=True)
-class RigidwallPlanar:
+class RigidwallPlanar(Record):
     id: int = 0
     title: str = ""
     nsid: int = 0
@@ -522,7 +526,6 @@ class RigidwallPlanar:
     zh: float = 0.0
     fric: float = 0.0
     wvel: float = 0.0
-    loc: Loc = NOLOC
 
     def normal(self) -> np.ndarray:
         n = np.array([self.xh - self.xt, self.yh - self.yt, self.zh - self.zt], dtype=float)
@@ -531,7 +534,7 @@ class RigidwallPlanar:
 
 
 @dataclass(kw_only=True)
-class InitialVelocity:
+class InitialVelocity(Record):
     nsid: int = 0
     nsidex: int = 0
     boxid: int = 0
@@ -549,13 +552,45 @@ class InitialVelocity:
     vxre: float = 0.0
     vyre: float = 0.0
     vzre: float = 0.0
-    loc: Loc = NOLOC
+
+
+@dataclass(kw_only=True)
+class InitialVelocityGeneration(Record):
+    """Translation plus a rigid rotation: v = (VX, VY, VZ) + OMEGA n x (x - c), n the unit
+    axis (NX, NY, NZ) through c = (XC, YC, ZC). STYP 1 part set, 2 part, 3 node set; ID 0
+    means every particle."""
+    id: int = 0
+    styp: int = 1
+    omega: float = 0.0
+    vx: float = 0.0
+    vy: float = 0.0
+    vz: float = 0.0
+    ivatn: int = 0
+    icid: int = 0
+    xc: float = 0.0
+    yc: float = 0.0
+    zc: float = 0.0
+    nx: float = 0.0
+    ny: float = 0.0
+    nz: float = 0.0
+    phase: int = 0
+    irigid: int = 0
+
+    def velocity(self, x: np.ndarray) -> np.ndarray:
+        """Velocities (N, 3) at positions x (N, 3)."""
+        v = np.tile(np.array([self.vx, self.vy, self.vz], dtype=np.float64), (len(x), 1))
+        axis = np.array([self.nx, self.ny, self.nz], dtype=np.float64)
+        length = np.linalg.norm(axis)
+        if self.omega and length > 0:
+            arm = x - np.array([self.xc, self.yc, self.zc])
+            v += self.omega * np.cross(axis / length, arm)
+        return v
 
 
 # ----------------------------------------------------------------- output requests
 
 @dataclass(kw_only=True)
-class DatabaseBinaryD3plot:
+class DatabaseBinaryD3plot(Record):
     dt: float = 0.0
     lcdt: int = 0
     beam: int = 0
@@ -567,16 +602,14 @@ class DatabaseBinaryD3plot:
     window: float = 0.0
     type: int = 0
     pset: int = 0
-    loc: Loc = NOLOC
 
 
 @dataclass(kw_only=True)
-class DatabaseGlstat:
+class DatabaseGlstat(Record):
     dt: float = 0.0
     binary: int = 1
     lcur: int = 0
     ioopt: int = 1
-    loc: Loc = NOLOC
 
 
 Material = MatNull | MatElastic | MatPlasticKinematic | MatElasticPlasticHydro

@@ -9,7 +9,8 @@ import numpy as np
 from .keywords import (
     ControlBulkViscosity, ControlSPH, ControlTermination, ControlTimestep,
     DampingGlobal, DatabaseBinaryD3plot, DatabaseGlstat, DefineBox, DefineCurve,
-    DefineSphMeshBox, Eos, InitialVelocity, InitialVelocityNodes, LoadBody,
+    DefineSphMeshBox, Eos, InitialVelocity, InitialVelocityGeneration,
+    InitialVelocityNodes, LoadBody,
     Material, Nodes, NodeSet, Part, PartSet, RigidwallPlanar, SectionSPH,
     SpcNode, SpcSet, SphElements, SymmetryPlane,
 )
@@ -56,10 +57,20 @@ class Scene:
     rigidwalls: list[RigidwallPlanar] = field(default_factory=list)
     initial_velocities: list[InitialVelocity] = field(default_factory=list)
     initial_velocity_nodes: InitialVelocityNodes = field(default_factory=InitialVelocityNodes)
+    velocity_generations: list[InitialVelocityGeneration] = field(default_factory=list)
     d3plot: DatabaseBinaryD3plot | None = None
     glstat: DatabaseGlstat | None = None
     parameters: dict[str, object] = field(default_factory=dict)
     warnings: list[str] = field(default_factory=list)
+    # keywords read and skipped: (spelled name, file, line, why)
+    skipped: list[tuple] = field(default_factory=list)
+    # what the deck asks for and sphdyna does not model: InputErrors, reported all at once
+    unmodelled: list = field(default_factory=list)
+    # ids defined by keywords that are not modelled: (kind, id) -> (spelled name, file, line),
+    # kind "sections", "materials" or "eos", so a reference to them is not a dangling one
+    unmodelled_ids: dict = field(default_factory=dict)
+    # after validate(collect=True): every refusal found, unmodelled keywords first
+    problems: list = field(default_factory=list)
     user_h: str | None = None
     # where *TITLE and friends were written, for error messages about the deck as a whole
     loc: tuple[str, int] = ("", 0)
@@ -71,8 +82,9 @@ class Scene:
         return self.sph.idim
 
     def part_mass_density(self, pid: int) -> float:
-        """RO of the part's material."""
-        return float(self.materials[self.parts[pid].mid].ro)
+        """RO of the part's material (NaN where the material is not modelled)."""
+        mat = self.materials.get(self.parts[pid].mid)
+        return float(mat.ro) if mat is not None else float("nan")
 
     def _first_generated_nid(self) -> int:
         top = int(self.nodes.nid.max()) if len(self.nodes.nid) else 0
@@ -143,13 +155,16 @@ class Scene:
         """Node ids of a *SET_NODE; sid 0 means every node (mesh-box particles included)."""
         if sid == 0:
             return self.all_node_ids()
-        return self.node_sets[sid].nodes
+        ns = self.node_sets[sid]
+        return _in_ranges(self.all_node_ids(), ns.ranges) if ns.generate else ns.nodes
 
     def part_set(self, sid: int) -> np.ndarray:
         """Part ids of a *SET_PART; sid 0 means every part."""
+        every = np.array(sorted(self.parts), dtype=np.int64)
         if sid == 0:
-            return np.array(sorted(self.parts), dtype=np.int64)
-        return self.part_sets[sid].parts
+            return every
+        ps = self.part_sets[sid]
+        return _in_ranges(every, ps.ranges) if ps.generate else ps.parts
 
     def spc_arrays(self) -> tuple[np.ndarray, np.ndarray]:
         """Fixed translational DOFs: (unique nid int64[K], dof bool[K, 3])."""
@@ -171,3 +186,11 @@ class Scene:
         out = np.zeros((len(uniq), 3), dtype=bool)
         np.logical_or.at(out, inv, dof)
         return uniq, out
+
+
+def _in_ranges(ids: np.ndarray, ranges: np.ndarray) -> np.ndarray:
+    """The sorted ``ids`` that fall in any (begin, end) range, each once."""
+    keep = np.zeros(len(ids), dtype=bool)
+    for b, e in ranges:
+        keep[np.searchsorted(ids, b, "left"):np.searchsorted(ids, e, "right")] = True
+    return ids[keep]

@@ -22,11 +22,15 @@ KEYWORD_OF = {
     k.SpcNode: "BOUNDARY_SPC_NODE", k.SpcSet: "BOUNDARY_SPC_SET", k.NodeSet: "SET_NODE_LIST",
     k.PartSet: "SET_PART_LIST", k.RigidwallPlanar: "RIGIDWALL_PLANAR",
     k.InitialVelocity: "INITIAL_VELOCITY", k.InitialVelocityNodes: "INITIAL_VELOCITY_NODE",
+    k.InitialVelocityGeneration: "INITIAL_VELOCITY_GENERATION",
     k.DatabaseBinaryD3plot: "DATABASE_BINARY_D3PLOT", k.DatabaseGlstat: "DATABASE_GLSTAT",
 }
 
 
-def _name(obj) -> str:
+def keyword_name(obj) -> str:
+    """The keyword as the deck spells it, else its canonical name."""
+    if getattr(obj, "keyword", ""):
+        return obj.keyword
     if isinstance(obj, k.LoadBody):
         return "LOAD_BODY_" + "XYZ"[obj.dof]
     if isinstance(obj, k.SectionSPH) and obj.user:
@@ -35,8 +39,8 @@ def _name(obj) -> str:
 
 
 def _fail(obj, field, message, loc=None):
-    file, line = loc if loc is not None else obj.loc
-    return InputError(message, file=file or None, line=line or None, keyword=_name(obj),
+    file, line = loc if loc is not None else obj.where(field)
+    return InputError(message, file=file or None, line=line or None, keyword=keyword_name(obj),
                       field=field)
 
 
@@ -46,9 +50,11 @@ class _Checker:
         self.for_run = for_run
         self.start = scene.loc if scene.loc[0] else (scene.source, 1)
 
-    def ref(self, obj, field, value, table, what, zero_ok=True):
+    def ref(self, obj, field, value, table, what, zero_ok=True, kind=None):
         if value == 0 and zero_ok:
             return
+        if kind and (kind, value) in self.s.unmodelled_ids:
+            return  # defined by a keyword that is not modelled: listed with the others
         if value not in table:
             raise _fail(obj, field, f"{field.upper()} {value} does not name any {what}")
 
@@ -63,8 +69,6 @@ class _Checker:
         self.curves_boxes()
         self.sets()
         self.loads_boundaries()
-        if self.for_run:
-            self.runnable()
         return s
 
     def controls(self):
@@ -108,6 +112,9 @@ class _Checker:
                 raise _fail(sec, "sphini", f"SPHINI {sec.sphini} is negative")
             if sec.sphkern not in (0, 1, 2, 3):
                 raise _fail(sec, "sphkern", f"SPHKERN {sec.sphkern}: expected 0, 1, 2 or 3")
+            if sec.sphkern in (2, 3) and self.s.sph.idim != 3:
+                raise _fail(sec, "sphkern", f"SPHKERN {sec.sphkern} is a 3D-only kernel "
+                            "(LS-DYNA's restriction); use 0 or 1 with IDIM 2")
 
     def materials(self):
         for mat in self.s.materials.values():
@@ -116,17 +123,26 @@ class _Checker:
         for eos in self.s.eos.values():
             if hasattr(eos, "v0") and not eos.v0 > 0:
                 raise _fail(eos, "v0", f"V0 {eos.v0} must be > 0")
+            if isinstance(eos, k.EosMurnaghan) and not eos.k0 > 0:
+                raise _fail(eos, "k0", f"K0 {eos.k0} must be > 0")
+            if isinstance(eos, k.EosIdealGas) and not 0 < eos.cv0 < eos.cp0:
+                raise _fail(eos, "cp0", f"CV0 {eos.cv0:g} and CP0 {eos.cp0:g}: an ideal gas "
+                            "needs 0 < CV0 < CP0")
 
     def parts(self):
         s = self.s
         for part in s.parts.values():
-            self.ref(part, "secid", part.secid, s.sections, "*SECTION_SPH", zero_ok=False)
-            self.ref(part, "mid", part.mid, s.materials, "material (*MAT_...)", zero_ok=False)
-            self.ref(part, "eosid", part.eosid, s.eos, "*EOS_...")
-            mat = s.materials[part.mid]
+            self.ref(part, "secid", part.secid, s.sections, "*SECTION_SPH", zero_ok=False,
+                     kind="sections")
+            self.ref(part, "mid", part.mid, s.materials, "material (*MAT_...)", zero_ok=False,
+                     kind="materials")
+            self.ref(part, "eosid", part.eosid, s.eos, "*EOS_...", kind="eos")
+            mat = s.materials.get(part.mid)
+            if mat is None:
+                continue
             if getattr(mat, "needs_eos", False) and part.eosid == 0:
-                raise _fail(part, "eosid", f"part {part.pid} uses *{_name(mat)} (MID {part.mid}),"
-                            " which needs an equation of state: set EOSID")
+                raise _fail(part, "eosid", f"part {part.pid} uses *{keyword_name(mat)} "
+                            f"(MID {part.mid}), which needs an equation of state: set EOSID")
 
     def _dupes(self, rows, ids, what):
         if len(ids) < 2:
@@ -191,8 +207,6 @@ class _Checker:
             for name, v in lens:
                 if not v > 0:
                     raise _fail(box, name, f"{name.upper()} {v} must be > 0")
-            if box.idseg != 0:
-                raise _fail(box, "idseg", "IDSEG (segment-set trimming) is not supported")
 
     def curves_boxes(self):
         for c in self.s.curves.values():
@@ -211,22 +225,32 @@ class _Checker:
         if s.node_sets:
             all_nodes = s.all_node_ids()
             for ns in s.node_sets.values():
-                known = np.isin(ns.nodes, all_nodes)
-                if not known.all():
-                    bad = ns.nodes[~known][0]
-                    raise _fail(ns, "nid", f"set {ns.sid} lists node {bad}, which is not a node")
-        for ps in s.part_sets.values():
-            for p in ps.parts:
-                if int(p) not in s.parts:
-                    raise _fail(ps, "pid", f"set {ps.sid} lists part {p}, which is not a *PART")
+                self._members(ns, ns.nodes, all_nodes, "node", "a node")
+        if s.part_sets:
+            pids = np.array(sorted(s.parts), dtype=np.int64)
+            unmodelled = [i for kind, i in s.unmodelled_ids if kind == "parts"]
+            pids = np.union1d(pids, np.array(unmodelled, dtype=np.int64))
+            for ps in s.part_sets.values():
+                self._members(ps, ps.parts, pids, "part", "a *PART")
+
+    def _members(self, st, ids, known_ids, what, kind):
+        """A listed id must exist (a _GENERATE range keeps only the ids that do)."""
+        known = np.isin(ids, known_ids)
+        if not known.all():
+            i = int(np.flatnonzero(~known)[0])
+            loc = (st.loc[0], int(st.member_line[i])) if len(st.member_line) else st.loc
+            raise _fail(st, f"id{int(st.member_col[i]) + 1}" if len(st.member_col) else None,
+                        f"set {st.sid} lists {what} {ids[i]}, which is not {kind}", loc=loc)
 
     def loads_boundaries(self):
         s = self.s
+        flat = s.sph.idim != 3
         for lb in s.body_loads:
             self.ref(lb, "lcid", lb.lcid, s.curves, "*DEFINE_CURVE", zero_ok=False)
+            if lb.dof == 2 and flat:
+                raise _fail(lb, "lcid", "a 2D deck (IDIM 2) lies in the x-y plane: use "
+                            "*LOAD_BODY_Y for gravity")
             self.ref(lb, "lciddr", lb.lciddr, s.curves, "*DEFINE_CURVE")
-            if lb.cid != 0:
-                raise _fail(lb, "cid", "local coordinate systems (CID) are not supported")
         if s.body_load_parts is not None:
             if s.body_load_parts not in s.part_sets:
                 raise InputError(f"PSID {s.body_load_parts} does not name any *SET_PART",
@@ -237,27 +261,33 @@ class _Checker:
         for spc in s.spc_nodes:
             if spc.nid not in self._node_lookup():
                 raise _fail(spc, "nid", f"NID {spc.nid} is not a node")
-            if spc.cid != 0:
-                raise _fail(spc, "cid", "local coordinate systems (CID) are not supported")
         for spc in s.spc_sets:
             self.ref(spc, "nsid", spc.nsid, s.node_sets, "*SET_NODE", zero_ok=False)
-            if spc.cid != 0:
-                raise _fail(spc, "cid", "local coordinate systems (CID) are not supported")
         for rw in s.rigidwalls:
             self.ref(rw, "nsid", rw.nsid, s.node_sets, "*SET_NODE")
             self.ref(rw, "nsidex", rw.nsidex, s.node_sets, "*SET_NODE")
             self.ref(rw, "boxid", rw.boxid, s.boxes, "*DEFINE_BOX")
             if not np.any(rw.normal()):
                 raise _fail(rw, "xh", "the wall normal (head minus tail) is zero")
+            if flat and rw.zh != rw.zt:
+                raise _fail(rw, "zh", "in a 2D deck a wall's normal must lie in the x-y plane")
         for iv in s.initial_velocities:
             self.ref(iv, "nsid", iv.nsid, s.node_sets, "*SET_NODE")
             self.ref(iv, "nsidex", iv.nsidex, s.node_sets, "*SET_NODE")
             self.ref(iv, "boxid", iv.boxid, s.boxes, "*DEFINE_BOX")
-            if iv.icid != 0:
-                raise _fail(iv, "icid", "local coordinate systems (ICID) are not supported")
+        for g in s.velocity_generations:
+            if g.styp not in (1, 2, 3):
+                raise _fail(g, "styp", f"STYP {g.styp}: expected 1 (part set), 2 (part) or 3 "
+                            "(node set)")
+            table, what = {1: (s.part_sets, "*SET_PART"), 2: (s.parts, "*PART"),
+                           3: (s.node_sets, "*SET_NODE")}[g.styp]
+            self.ref(g, "id", g.id, table, what)
         for sp in s.symmetry_planes:
             if not any((sp.vhx - sp.vtx, sp.vhy - sp.vty, sp.vhz - sp.vtz)):
                 raise _fail(sp, "vhx", "the plane normal (head minus tail) is zero")
+            if flat and sp.vhz != sp.vtz:
+                raise _fail(sp, "vhz", "in a 2D deck a plane's normal must lie in the x-y "
+                            "plane")
 
     def _node_lookup(self):
         if not hasattr(self, "_nodeset"):
@@ -284,6 +314,23 @@ class _Checker:
                              keyword="ELEMENT_SPH")
 
 
-def validate(scene: Scene, for_run: bool = False) -> Scene:
-    """Raise InputError on the first problem; ``for_run`` adds what only a run needs."""
-    return _Checker(scene, for_run).run()
+def validate(scene: Scene, for_run: bool = False, collect: bool = False) -> Scene:
+    """Raise InputError on the first problem; ``for_run`` adds what only a run needs.
+
+    Then every keyword and field value the engine does not model (read but skipped by the
+    reader, or listed in ``support.RULES``) is raised at once as one ``InputErrors``;
+    the fields that run differently from LS-DYNA become warnings on the scene.
+    ``collect``: keep them in ``scene.problems`` instead of raising (`sphdyna check` prints
+    what it read, then the list).
+    """
+    from .errors import InputErrors
+    from .support import unsupported
+    checker = _Checker(scene, for_run)
+    checker.run()
+    scene.problems = list(scene.unmodelled) + unsupported(scene)
+    if scene.problems:
+        if not collect:
+            raise InputErrors(scene.problems)
+    elif for_run:
+        checker.runnable()
+    return scene

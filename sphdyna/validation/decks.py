@@ -61,7 +61,7 @@ def tank_deck(dim=2, walls="symmetry", H=0.5, W=1.0, D=0.5, nz_per_h=20, c_facto
              "*CONTROL_TERMINATION", f10(endtim),
              "*CONTROL_TIMESTEP", f10(None, tssfac),
              "*CONTROL_SPH", f10(1, None, None, 2 if dim == 2 else 3), f10(0, deriv),
-             "*CONTROL_BULK_VISCOSITY", f10(0.0, 0.02),
+             "*CONTROL_BULK_VISCOSITY", f10(1e-20, 0.02),
              "*DATABASE_BINARY_D3PLOT", f10(dt_out),
              "*PART", "water", f10(1, 1, 1, 1),
              "*SECTION_SPH", f10(1, cslh, hmin, hmax, None, None, None, sphkern or None),

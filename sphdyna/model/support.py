@@ -1,0 +1,229 @@
+"""What the engine models, declared field by field, and the check that applies it.
+
+Every field sphdyna reads falls in one of three classes, and each is declared here once
+(``docs/keywords.md`` is generated from these tables):
+
+* modelled: the engine does what the manual says (the default: not listed here);
+* ``INERT``: the value changes nothing in a scene the engine can run (a shell-only option,
+  a memory hint, the rotation of a particle that has none); read and not used;
+* ``Rule``: some values are not modelled. ``REFUSE`` rules make the deck fail with every
+  such field listed at once; ``WARN`` rules run the deck and say what differs.
+
+``unsupported(scene)`` returns the refusals (InputError, pointing at the card line of the
+field) and adds the warnings to ``scene.warnings``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable
+
+from . import keywords as k
+from .errors import InputError
+
+REFUSE, WARN = "refuse", "warn"
+
+
+@dataclass(frozen=True)
+class Rule:
+    cls: type
+    field: str
+    bad: Callable[[object], bool]   # value -> True when the engine does not model it
+    why: str                        # formatted with {v}: the value
+    action: str = REFUSE
+    ok: str = ""                    # the values that are modelled, for the docs
+
+
+@dataclass(frozen=True)
+class Inert:
+    cls: type
+    fields: tuple[str, ...]
+    why: str
+
+
+def _nonzero(v):
+    return v != 0
+
+
+RULES: tuple[Rule, ...] = (
+    Rule(k.ControlSPH, "idim", lambda v: v == -2, "2D axisymmetric SPH (IDIM -2) is not "
+         "modelled; use IDIM 2 (plane strain) or 3", ok="2, 3"),
+    Rule(k.ControlSPH, "boxid", _nonzero, "the SPH activation box is not modelled: particles "
+         "leaving box {v} would stay active", ok="0"),
+    Rule(k.ControlSPH, "form", lambda v: v not in (0, 5, 15),
+         "FORM {v} is not modelled; sphdyna runs one fluid formulation (FORM 0, "
+         "docs/theory.md)", ok="0, 5, 15"),
+    Rule(k.ControlSPH, "form", lambda v: v in (5, 15),
+         "FORM {v} (a fluid formulation) is run with sphdyna's fluid formulation "
+         "(docs/theory.md), not LS-DYNA's", action=WARN),
+    Rule(k.ControlSPH, "ini", lambda v: v == 2, "INI 2 (h0 from the particle mass) is not "
+         "modelled; INI 0 and 1 give the same h0 (exact nearest distances)", ok="0, 1"),
+    Rule(k.ControlSPH, "ishift", _nonzero, "particle shifting (ISHIFT 1) is not modelled",
+         ok="0"),
+    Rule(k.ControlSPH, "iavis", lambda v: v == 1, "IAVIS 1 asks for the solid-element bulk "
+         "viscosity; sphdyna applies Monaghan's artificial viscosity with the same Q1 and Q2",
+         action=WARN),
+    Rule(k.ControlSPH, "maxv", lambda v: 0 < v < 1e15, "MAXV {v:g}: particles faster than "
+         "MAXV are not deactivated (not modelled yet); a runaway particle stops the run",
+         action=WARN),
+    Rule(k.ControlTimestep, "dt2ms", _nonzero, "mass scaling (DT2MS) is not modelled",
+         ok="0"),
+    Rule(k.ControlTimestep, "dt2msf", _nonzero, "mass scaling (DT2MSF) is not modelled",
+         ok="0"),
+    Rule(k.ControlTimestep, "dt2mslc", _nonzero, "mass scaling (DT2MSLC) is not modelled",
+         ok="0"),
+    Rule(k.ControlTimestep, "imscl", _nonzero, "selective mass scaling (IMSCL) is not "
+         "modelled", ok="0"),
+    Rule(k.ControlTimestep, "dtusr", _nonzero, "DTUSR is not modelled", ok="0"),
+    Rule(k.ControlTimestep, "dtdynv", _nonzero, "DTDYNV is not modelled", ok="0"),
+    Rule(k.ControlTimestep, "erode", _nonzero, "ERODE 1: particles are not eroded when the "
+         "step falls below DTMIN; the run stops there instead", action=WARN),
+    Rule(k.ControlTermination, "endeng", _nonzero, "ENDENG {v:g}: the energy-change "
+         "termination is not modelled; the run goes on to ENDTIM", action=WARN),
+    Rule(k.ControlTermination, "nosol", _nonzero, "NOSOL 1 (no solution) is not honoured by "
+         "`sphdyna run`; use `sphdyna check` to read a deck without running it",
+         action=WARN),
+    Rule(k.MatNull, "terod", _nonzero, "erosion (TEROD) is not modelled", ok="0"),
+    Rule(k.MatNull, "cerod", _nonzero, "erosion (CEROD) is not modelled", ok="0"),
+    Rule(k.EosGruneisen, "lcid", _nonzero, "energy deposition curves (LCID) are not "
+         "modelled", ok="0"),
+    Rule(k.EosIdealGas, "cl", _nonzero, "temperature-dependent heats (CL) are not modelled",
+         ok="0"),
+    Rule(k.EosIdealGas, "cq", _nonzero, "temperature-dependent heats (CQ) are not modelled",
+         ok="0"),
+    Rule(k.EosIdealGas, "vc0", _nonzero, "the co-volume (VC0) is not modelled", ok="0"),
+    Rule(k.EosIdealGas, "adiab", _nonzero, "ADIAB 1: the gas follows the energy equation "
+         "(the same adiabat for a smooth flow, not across shocks)", action=WARN),
+    Rule(k.LoadBody, "cid", _nonzero, "local coordinate systems (CID) are not modelled",
+         ok="0"),
+    Rule(k.SpcNode, "cid", _nonzero, "local coordinate systems (CID) are not modelled",
+         ok="0"),
+    Rule(k.SpcSet, "cid", _nonzero, "local coordinate systems (CID) are not modelled",
+         ok="0"),
+    Rule(k.InitialVelocity, "icid", _nonzero, "local coordinate systems (ICID) are not "
+         "modelled", ok="0"),
+    Rule(k.InitialVelocityGeneration, "icid", _nonzero, "local coordinate systems (ICID) "
+         "are not modelled", ok="0"),
+    Rule(k.InitialVelocityGeneration, "nx", lambda v: v == -999, "an axis through two nodes "
+         "(NX -999) is not modelled; give XC, YC, ZC and the direction NX, NY, NZ"),
+    Rule(k.RigidwallPlanar, "nsidex", _nonzero, "excluded nodes (NSIDEX) are not modelled",
+         ok="0"),
+    Rule(k.RigidwallPlanar, "boxid", _nonzero, "a wall box (BOXID) is not modelled", ok="0"),
+    Rule(k.RigidwallPlanar, "offset", _nonzero, "the wall OFFSET is not modelled", ok="0"),
+    Rule(k.RigidwallPlanar, "birth", _nonzero, "a wall birth time is not modelled", ok="0"),
+    Rule(k.RigidwallPlanar, "death", lambda v: v < 1e20, "a wall death time is not modelled",
+         ok="1e20"),
+    Rule(k.RigidwallPlanar, "wvel", _nonzero, "welding (WVEL) is not modelled", ok="0"),
+    Rule(k.DefineSphMeshBox, "idseg", _nonzero, "segment-set trimming (IDSEG) is not "
+         "modelled", ok="0"),
+    Rule(k.DefineCurve, "sidr", lambda v: v in (1, 2), "SIDR {v} asks for dynamic "
+         "relaxation, which is not modelled", ok="0"),
+    Rule(k.DatabaseBinaryD3plot, "lcdt", _nonzero, "an output-interval curve (LCDT) is not "
+         "honoured; states are written every DT", action=WARN),
+)
+
+INERT: tuple[Inert, ...] = (
+    Inert(k.ControlSPH, ("ncbs",), "sphdyna's neighbour list is exact at every cycle (rebuilt "
+          "when its margin is used up), so a sort interval has nothing to set"),
+    Inert(k.ControlSPH, ("nmneigh", "isymp"), "memory hints: sphdyna sizes its lists itself"),
+    Inert(k.ControlSPH, ("ishow",), "display option of LS-PrePost"),
+    Inert(k.ControlSPH, ("ierod", "icont", "ithk"), "erosion and contact options: nothing "
+          "erodes (erosion fields are refused) and there is no contact"),
+    Inert(k.ControlSPH, ("istab", "ql"), "used by FORM 12 only (refused)"),
+    Inert(k.ControlSPH, ("sphsort",), "implicit solver only"),
+    Inert(k.ControlTimestep, ("isdo", "tslimt", "rmavg", "ihdo", "igado"),
+          "shell, hourglass and rotational-mass options: the scene has no elements"),
+    Inert(k.ControlTimestep, ("ms1st", "rmscl", "emscl"), "mass-scaling options: mass "
+          "scaling itself is refused"),
+    Inert(k.ControlTermination, ("endmas",), "applies to mass scaling only"),
+    Inert(k.ControlBulkViscosity, ("type", "btype", "tstype"), "element options; SPH takes "
+          "Q1 and Q2 only"),
+    Inert(k.Part, ("hgid", "grav", "adpopt", "tmid"), "hourglass, brick gravity, adaptivity "
+          "and thermal options: none applies to SPH particles in a mechanical run"),
+    Inert(k.MatNull, ("ym", "pr"), "used by null shells and contact only"),
+    Inert(k.LoadBody, ("lciddr",), "dynamic-relaxation curve: no relaxation phase is run"),
+    Inert(k.LoadBody, ("xc", "yc", "zc"), "centre of the angular body loads, not of X/Y/Z"),
+    Inert(k.DampingGlobal, ("srx", "sry", "srz"), "rotational damping: particles do not "
+          "rotate"),
+    Inert(k.SpcNode, ("dofrx", "dofry", "dofrz"), "rotations: particles do not rotate"),
+    Inert(k.SpcSet, ("dofrx", "dofry", "dofrz"), "rotations: particles do not rotate"),
+    Inert(k.InitialVelocity, ("vxr", "vyr", "vzr", "vxre", "vyre", "vzre"),
+          "nodal rotational velocities: particles do not rotate"),
+    Inert(k.InitialVelocity, ("irigid",), "rigid-body option: the scene has no rigid bodies"),
+    Inert(k.InitialVelocityGeneration, ("ivatn", "irigid"), "constrained and rigid parts: "
+          "the scene has none"),
+    Inert(k.InitialVelocityGeneration, ("phase",), "0 and 1 agree without dynamic relaxation "
+          "or a start time"),
+    Inert(k.RigidwallPlanar, ("rwksf",), "penalty scale: the wall is a kinematic constraint"),
+    Inert(k.DefineSphMeshBox, ("sfsp",), "used with IDSEG only"),
+    Inert(k.DefineCurve, ("dattyp", "lcint"), "the curve is interpolated exactly between its "
+          "points"),
+)
+
+
+def _records(scene):
+    """Every keyword object of the scene (tables and sets aside)."""
+    singles = (scene.termination, scene.timestep, scene.sph, scene.bulk_viscosity,
+               scene.damping, scene.d3plot, scene.glstat)
+    yield from (s for s in singles if s is not None)
+    for d in (scene.sections, scene.parts, scene.materials, scene.eos, scene.curves,
+              scene.boxes):
+        yield from d.values()
+    for lst in (scene.mesh_boxes, scene.body_loads, scene.symmetry_planes, scene.spc_nodes,
+                scene.spc_sets, scene.rigidwalls, scene.initial_velocities,
+                scene.velocity_generations):
+        yield from lst
+
+
+def _problem(rec, field, message):
+    from .validate import keyword_name
+    file, line = rec.where(field)
+    return InputError(message, file=file or None, line=line or None,
+                      keyword=keyword_name(rec), field=field)
+
+
+def unsupported(scene) -> list[InputError]:
+    """Every field value and part the engine does not model (warnings go to the scene)."""
+    problems = []
+    rules = {}
+    for r in RULES:
+        rules.setdefault(r.cls, []).append(r)
+    for rec in _records(scene):
+        for r in rules.get(type(rec), ()):
+            v = getattr(rec, r.field)
+            if not r.bad(v):
+                continue
+            p = _problem(rec, r.field, r.why.format(v=v))
+            if r.action == REFUSE:
+                problems.append(p)
+            else:
+                scene.warnings.append(str(p))
+    problems += _scene_rules(scene)
+    return problems
+
+
+def _scene_rules(scene):
+    out = []
+    for pid, part in sorted(scene.parts.items()):
+        mat = scene.materials.get(part.mid)
+        if mat is not None and not isinstance(mat, k.MatNull):
+            from .validate import keyword_name
+            out.append(_problem(part, "mid", f"part {pid} uses *{keyword_name(mat)} (MID "
+                                f"{part.mid}): materials with strength are read but not "
+                                "modelled yet; the engine runs fluids (*MAT_NULL with an "
+                                "*EOS_*)"))
+    kerns = {}
+    for part in scene.parts.values():
+        sec = scene.sections.get(part.secid)
+        if sec is not None:
+            kerns.setdefault(sec.sphkern, sec)
+    if len(kerns) > 1:
+        sec = kerns[max(kerns)]
+        out.append(_problem(sec, "sphkern", "parts with different SPHKERN "
+                            f"({', '.join(map(str, sorted(kerns)))}) in one run are not "
+                            "modelled: give every SPH section the same kernel"))
+    planes = len(scene.symmetry_planes) + len(scene.rigidwalls)
+    if planes > 62:
+        rec = (scene.symmetry_planes + scene.rigidwalls)[62]
+        out.append(_problem(rec, None, f"{planes} wall planes: at most 62 are modelled"))
+    return out
