@@ -1,13 +1,17 @@
 """Command line: `sphdyna run DECK --out DIR` and `sphdyna check DECK [--json]`.
 
 Only wiring: deck -> model -> engine -> io. Every failure is one line on stderr and a
-non-zero exit code (2 bad input, 3 the run failed, 130 interrupted, 1 internal error);
-set SPHDYNA_DEBUG=1 to see a traceback instead.
+non-zero exit code (2 bad input, bad options included; 3 the run failed; 130 interrupted
+by SIGINT, 143 by SIGTERM; 1 internal error); set SPHDYNA_DEBUG=1 to see a traceback
+instead.
 """
 from __future__ import annotations
 
+import errno
 import json
+import math
 import os
+import signal
 import sys
 
 import click
@@ -15,6 +19,9 @@ import click
 from .model.errors import InputError
 
 EXIT_INPUT, EXIT_RUN, EXIT_INTERRUPT, EXIT_INTERNAL = 2, 3, 130, 1
+EXIT_TERM = 143
+_WRITE_ERRORS = {errno.ENOSPC, errno.EFBIG, errno.EROFS, errno.EACCES, errno.EDQUOT,
+                 errno.EPERM}
 
 
 def _fail(msg, code):
@@ -33,6 +40,13 @@ def _refuse(problems):
     sys.exit(EXIT_INPUT)
 
 
+def _internal(exc):
+    if os.environ.get("SPHDYNA_DEBUG"):
+        raise exc
+    _fail(f"internal error: {type(exc).__name__}: {exc} (SPHDYNA_DEBUG=1 shows where)",
+          EXIT_INTERNAL)
+
+
 def _guard(fn):
     def wrapper(*a, **k):
         from .engine.errors import RunError
@@ -45,16 +59,26 @@ def _guard(fn):
             _fail(str(exc), EXIT_INPUT)
         except RunError as exc:
             _fail(str(exc), EXIT_RUN)
-        except KeyboardInterrupt:
-            _fail("interrupted; the states written so far are complete and readable",
-                  EXIT_INTERRUPT)
+        except KeyboardInterrupt as exc:
+            term = getattr(exc, "signal_name", "SIGINT") == "SIGTERM"
+            where = getattr(exc, "pvd", None)
+            _fail(("terminated" if term else "interrupted") + "; the states written so far "
+                  "are complete and readable" + (f", listed in {where}" if where else ""),
+                  EXIT_TERM if term else EXIT_INTERRUPT)
+        except MemoryError:
+            _fail("out of memory: the scene needs more memory than this machine has "
+                  "(fewer particles, or a smaller CSLH, make the neighbour lists smaller)",
+                  EXIT_RUN)
+        except OSError as exc:
+            if exc.errno not in _WRITE_ERRORS:
+                _internal(exc)
+            # a full disk, a file-size limit, a folder gone read-only: the run cannot go on
+            what = f"{exc.strerror}: {exc.filename}" if exc.filename else str(exc)
+            _fail(f"cannot write the output ({what})", EXIT_RUN)
         except (SystemExit, click.exceptions.Exit):
             raise
         except Exception as exc:  # never a traceback for the user
-            if os.environ.get("SPHDYNA_DEBUG"):
-                raise
-            _fail(f"internal error: {type(exc).__name__}: {exc} (SPHDYNA_DEBUG=1 shows "
-                  "where)", EXIT_INTERNAL)
+            _internal(exc)
     wrapper.__name__ = fn.__name__
     wrapper.__doc__ = fn.__doc__
     return wrapper
@@ -75,7 +99,33 @@ def _read(deck, params, collect=False):
     return read_deck(deck, overrides=_overrides(params), for_run=True, collect=collect)
 
 
-@click.group(context_settings={"help_option_names": ["-h", "--help"]})
+class _Main(click.Group):
+    """Usage errors (an unknown option, a value of the wrong type, a folder given for a
+    deck) are bad input like any other: one line, exit 2."""
+
+    def main(self, *args, **kwargs):
+        kwargs["standalone_mode"] = False
+        try:
+            rc = super().main(*args, **kwargs)
+        except click.exceptions.UsageError as exc:
+            _fail(" ".join(exc.format_message().split()), EXIT_INPUT)
+        except click.exceptions.Abort:
+            _fail("interrupted", EXIT_INTERRUPT)
+        sys.exit(rc if isinstance(rc, int) else 0)
+
+
+def _terminate(signum, frame):
+    from .runner import Interrupted
+    raise Interrupted("SIGTERM")
+
+
+def _end_time(ctx, param, value):
+    if value is not None and not (math.isfinite(value) and value > 0):
+        raise click.BadParameter(f"{value!r}: the end time must be a finite time > 0")
+    return value
+
+
+@click.group(cls=_Main, context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(package_name="sphdyna")
 def main():
     """sphdyna: SPH simulations from LS-DYNA-style keyword decks."""
@@ -94,9 +144,13 @@ def check(deck, as_json, params):
     from .model.summary import scene_summary
     scene = _read(deck, params, collect=True)
     summary = scene_summary(scene)
-    h0 = setup.part_h0(scene)
-    if not scene.problems:
-        setup.build(scene)  # the set-up `run` does, so a deck that passes here runs
+    if scene.problems:
+        notes = []
+        h0 = setup.part_h0(scene, notes)
+    else:
+        cfg, _ = setup.build(scene)  # the set-up `run` does, so a deck that passes here runs
+        h0, notes = {p.pid: p.h0 for p in cfg.parts}, cfg.notes
+    scene.warnings.extend(notes)
     for p in summary["parts"]:
         p["h0"] = h0.get(p["pid"])
     summary["warnings"] = list(scene.warnings)
@@ -125,7 +179,8 @@ def check(deck, as_json, params):
               help="output folder (default: out/<deck stem>)")
 @click.option("-p", "params", multiple=True, metavar="NAME=VALUE",
               help="override a *PARAMETER")
-@click.option("--end-time", type=float, default=None, help="override ENDTIM")
+@click.option("--end-time", type=float, default=None, callback=_end_time,
+              help="override ENDTIM")
 @click.option("--user-h", default=None, metavar="MODULE:FUNCTION",
               help="smoothing-length function for *SECTION_SPH_USER parts")
 @click.option("-q", "--quiet", is_flag=True, help="warnings and errors only")
@@ -141,8 +196,27 @@ def run(deck, out_dir, params, end_time, user_h, quiet):
     stem = os.path.splitext(os.path.basename(deck))[0]
     out_dir = out_dir or os.path.join("out", stem)
     cfg, st = setup.build(scene, user_h=user_h)
+    for note in cfg.notes:
+        log.warn(note)
+    _output_folder(out_dir)
+    signal.signal(signal.SIGTERM, _terminate)  # a batch system's stop: like Ctrl-C
+    if hasattr(signal, "SIGXFSZ"):
+        # a file-size limit (ulimit -f) is an OSError to report, not a signal that kills
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
     runner.run(cfg, st, out_dir, stem, log, end_time=end_time)
     log.info(f"wrote {os.path.join(out_dir, stem + '.pvd')}")
+
+
+def _output_folder(path):
+    """Create the output folder, or say in one line why it cannot be used."""
+    if os.path.exists(path) and not os.path.isdir(path):
+        raise InputError(f"--out {path!r} is a file, not a folder")
+    try:
+        os.makedirs(path, exist_ok=True)
+    except OSError as exc:
+        raise InputError(f"cannot create the output folder {path!r}: {exc.strerror}") from None
+    if not os.access(path, os.W_OK | os.X_OK):
+        raise InputError(f"the output folder {path!r} is not writable")
 
 
 @main.command(context_settings={"ignore_unknown_options": True, "allow_extra_args": True})

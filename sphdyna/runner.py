@@ -1,6 +1,7 @@
 """A run: engine cycles, with states, statistics and the log written on schedule."""
 from __future__ import annotations
 
+import math
 import os
 import sys
 import time as _time
@@ -8,11 +9,23 @@ import time as _time
 from .engine.errors import RunError
 from .engine.loop import Simulation
 from .io.glstat import GlstatCsv
-from .io.vtu import PvdSeries
+from .io.vtu import PvdSeries, clear_run_files
+
+
+class Interrupted(KeyboardInterrupt):
+    """Ctrl-C or SIGTERM during a run; ``pvd`` lists the states written so far."""
+
+    def __init__(self, signal_name="SIGINT", pvd=None, states=0):
+        super().__init__(signal_name)
+        self.signal_name = signal_name
+        self.pvd = pvd
+        self.states = states
 
 
 class Log:
-    """A progress bar on a terminal, one line per state otherwise; warnings always."""
+    """A progress bar on a terminal, one line per state otherwise; warnings always.
+
+    A closed stream (``sphdyna run ... 2>&1 | head``) silences the log; the run goes on."""
 
     def __init__(self, stream=None, quiet=False):
         self.stream = stream or sys.stderr
@@ -20,32 +33,53 @@ class Log:
         self.quiet = quiet
         self._bar = False
 
+    def _write(self, text, flush=True):
+        try:
+            self.stream.write(text)
+            if flush:
+                self.stream.flush()
+        except (BrokenPipeError, ValueError, OSError):
+            # the reader went away (`| head`): keep running, write nowhere. The descriptor
+            # itself is pointed at /dev/null, so nothing buffered fails at exit either.
+            null = open(os.devnull, "w")
+            try:
+                os.dup2(null.fileno(), self.stream.fileno())
+            except (OSError, ValueError, AttributeError):
+                pass
+            self.stream = null
+            self.tty = False
+
     def info(self, msg):
         if self.quiet:
             return
         self._clear()
-        print(msg, file=self.stream, flush=True)
+        self._write(msg + "\n")
 
     def warn(self, msg):
         self._clear()
-        print(f"warning: {msg}", file=self.stream, flush=True)
+        self._write(f"warning: {msg}\n")
 
     def progress(self, t, end, cycle, dt, elapsed):
         if self.quiet or not self.tty:
             return
-        frac = min(1.0, t / end) if end > 0 else 0.0
+        frac = min(1.0, t / end) if end > 0 and math.isfinite(end) else 0.0
         eta = elapsed * (1 - frac) / frac if frac > 0 else float("nan")
         width = 30
         bar = "#" * int(frac * width)
-        self.stream.write(f"\r[{bar:<{width}}] t={t:.4g} cycle {cycle} dt={dt:.3g} "
-                          f"ETA {eta:6.1f}s ")
-        self.stream.flush()
+        self._write(f"\r[{bar:<{width}}] t={t:.4g} cycle {cycle} dt={dt:.3g} "
+                    f"ETA {eta:6.1f}s ")
         self._bar = True
 
     def _clear(self):
         if self._bar:
-            self.stream.write("\r\033[K")
             self._bar = False
+            self._write("\r\033[K", flush=False)
+
+
+def _next_time(t, interval):
+    """The first multiple of ``interval`` after ``t`` (an output time LS-DYNA would reach
+    next: a state is written at the first cycle at or past it, never more than one a cycle)."""
+    return (math.floor(t / interval + 1e-9) + 1) * interval
 
 
 def run(cfg, st, out_dir, stem, log: Log, end_time=None):
@@ -54,6 +88,7 @@ def run(cfg, st, out_dir, stem, log: Log, end_time=None):
     if cfg.endtim <= 0 and cfg.endcyc <= 0:
         raise RunError("nothing to run: ENDTIM and ENDCYC of *CONTROL_TERMINATION are both 0")
     os.makedirs(out_dir, exist_ok=True)
+    clear_run_files(out_dir, stem)
     series = PvdSeries(out_dir, stem)
     glstat = GlstatCsv(os.path.join(out_dir, f"{stem}_glstat.csv"))
     t_wall = _time.perf_counter()
@@ -84,36 +119,43 @@ def run(cfg, st, out_dir, stem, log: Log, end_time=None):
     try:
         glstat.write(sim.glstat())
         write_state()
-        eps = 1e-9 * (end if end < float("inf") else 1.0)
-        while sim.t < end - eps and (cfg.endcyc <= 0 or sim.cycle < cfg.endcyc):
+        dt_first = None
+        # As LS-DYNA: the step is never shortened for output or for the end time; a state
+        # (or glstat row) is written at the first cycle at or past its time, with that
+        # cycle's own time, and the run ends at the first cycle at or past ENDTIM.
+        while sim.t < end and (cfg.endcyc <= 0 or sim.cycle < cfg.endcyc):
             dt = sim.stable_dt()
             if not (dt > 0) or dt != dt:
                 raise RunError(f"time step {dt} is not positive at t={sim.t:.6g}")
-            # land exactly on the next output time, so states sit where the deck asks
-            nxt = min(end, next_out, next_gl)
-            if sim.t + dt > nxt:
-                dt = nxt - sim.t
-            elif sim.t + 1.5 * dt > nxt:
-                dt = 0.5 * (nxt - sim.t)  # two even steps rather than one full and a sliver
-            if sim.cycle == 0:
+            if dt_first is None:
                 dt_first = dt
             elif cfg.dtmin > 0 and dt < cfg.dtmin * dt_first:
                 raise RunError(f"the time step {dt:.3g} fell below DTMIN x the first step "
                                f"({cfg.dtmin:g} x {dt_first:.3g}) at t={sim.t:.6g} "
                                "(*CONTROL_TERMINATION DTMIN)")
             sim.step(dt)
-            done = sim.t >= end - eps or (cfg.endcyc > 0 and sim.cycle >= cfg.endcyc)
-            if sim.t >= next_gl - eps or done:
+            slack = 1e-9 * dt  # accumulated rounding of t must not skip a state by a cycle
+            done = sim.t >= end - slack or (cfg.endcyc > 0 and sim.cycle >= cfg.endcyc)
+            if sim.t >= next_gl - slack or done:
                 glstat.write(sim.glstat())
-                while next_gl <= sim.t + eps:
-                    next_gl += gl_dt
-            if sim.t >= next_out - eps or done:
+                next_gl = _next_time(sim.t + slack, gl_dt) if gl_dt > 0 else next_gl
+            while sim.deactivated:
+                log.warn(sim.deactivated.pop(0))
+            if sim.t >= next_out - slack or done:
                 write_state()
-                while next_out <= sim.t + eps:
-                    next_out += out_dt
+                next_out = _next_time(sim.t + slack, out_dt) if out_dt > 0 else next_out
+            if done:
+                break
             log.progress(sim.t, end, sim.cycle, sim.dt, _time.perf_counter() - t_wall)
+    except RunError as exc:
+        raise RunError(f"{exc}; the {states} state(s) written before are listed in "
+                       f"{series.pvd_path}") from None
+    except KeyboardInterrupt as exc:
+        raise Interrupted(getattr(exc, "signal_name", "SIGINT"), series.pvd_path,
+                          states) from None
     finally:
         glstat.close()
+    series.finish()
     wall = _time.perf_counter() - t_wall
     log.info(f"done: t={sim.t:.6g}, {sim.cycle} cycles, {states} states, {wall:.2f} s "
              f"({st.n * sim.cycle / max(wall, 1e-9):.3g} particle-cycles/s)")

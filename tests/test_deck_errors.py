@@ -80,7 +80,22 @@ def test_binary_files(tmp_path):
     p.write_bytes(b"*KEYWORD\n*NODE\n\x00\x01\x02")
     expect(p, 3, match="binary")
     p.write_bytes(b"*KEYWORD\n\n*TITLE\n\xff\xfe\xfa\n")
-    expect(p, 4, match="binary")
+    expect(p, 4, match="not UTF-8 text outside a comment")
+
+
+def test_latin1_in_a_comment_is_fine(tmp_path):
+    p = tmp_path / "l.k"
+    p.write_bytes(b"*KEYWORD\n$ Auteur: Fran\xe7ois, r\xe9servoir\n*CONTROL_TERMINATION\n"
+                  b"       1.0\n")
+    assert read_deck(p).termination.endtim == 1.0
+
+
+@pytest.mark.parametrize("text", ["\uff11.0", "1\u0660", "\u0661"])
+def test_digits_of_other_scripts_are_not_numbers(tmp_path, text):
+    p = deck(tmp_path, f"*CONTROL_TERMINATION\n{text:>10}\n")
+    expect(p, 2, "CONTROL_TERMINATION", "ENDTIM", match="not a number")
+    p = deck(tmp_path, f"*NODE\n{text:>8}\n")
+    expect(p, 2, "NODE", "NID", match="not an integer")
 
 
 def test_nonexistent_file(tmp_path):
@@ -289,3 +304,23 @@ def test_error_str_format():
         "a.k:3: *SECTION_SPH field CSLH: bad"
     assert str(InputError("bad", "a.k", 3)) == "a.k:3: bad"
     assert str(InputError("bad\nthing")) == "bad thing"
+
+
+def test_ids_must_be_positive(tmp_path):
+    p = deck(tmp_path, GOOD.replace("       2             1.0", "      -2             1.0"))
+    expect(p, 15, "NODE", "NID", match="ids must be > 0")
+    p = deck(tmp_path, GOOD.replace("         1         1         1         1",
+                                    "        -1         1         1         1"))
+    expect(p, CARD["*PART"], "PART", "PID", match="ids must be > 0")
+
+
+def test_a_2d_deck_lies_in_the_xy_plane(tmp_path):
+    text = GOOD.replace("*KEYWORD\n", "*KEYWORD\n*CONTROL_SPH\n         1                   "
+                        "          2\n")
+    read_deck(deck(tmp_path, text))
+    bad = text.replace("       2             1.0", "       2             1.0             0.0"
+                       "             0.5")
+    expect(deck(tmp_path, bad), 17, "NODE", "Z", match="node 2 has z = 0.5")
+    box = text.replace("*END", "*DEFINE_SPH_MESH_BOX\n0,0,0.1,1,1,1\n1,2,2,1\n*END")
+    expect(deck(tmp_path, box), text.count("\n") + 1, "DEFINE_SPH_MESH_BOX", "ZMIN",
+           match="x-y plane")

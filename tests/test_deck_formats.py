@@ -329,7 +329,14 @@ box
 @pytest.mark.parametrize("idim", [3, 2])
 def test_mesh_box(tmp_path, idim):
     path = tmp_path / "m.k"
-    path.write_text(MESH.format(idim=idim))
+    text = MESH.format(idim=idim)
+    if idim == 2:
+        # a 2D deck lies in the x-y plane: ZMIN 2.0 is refused, ZMIN 0 is the plane
+        path.write_text(text)
+        with pytest.raises(InputError, match="ZMIN 2: a 2D deck"):
+            read_deck(path)
+        text = text.replace("       2.0       1.0", "       0.0       1.0", 1)
+    path.write_text(text)
     s = read_deck(path)
     p = s.particles()
     nz = 3 if idim == 3 else 1
@@ -337,9 +344,9 @@ def test_mesh_box(tmp_path, idim):
     assert p.nid.tolist() == list(range(51, 51 + 8 * nz))
     vol = 0.5 * 0.5 * (1.0 if idim == 3 else 1.0)
     assert p.mass == pytest.approx(np.full(len(p), 1000.0 * vol))
-    assert p.x[0].tolist() == [0.25, 1.25, 2.5 if idim == 3 else 2.0]
+    assert p.x[0].tolist() == [0.25, 1.25, 2.5 if idim == 3 else 0.0]
     assert p.x[1].tolist()[0] == 0.75
-    assert sorted(set(p.x[:, 2].tolist())) == ([2.5, 3.5, 4.5] if idim == 3 else [2.0])
+    assert sorted(set(p.x[:, 2].tolist())) == ([2.5, 3.5, 4.5] if idim == 3 else [0.0])
     summary = scene_summary(s)
     assert summary["dimension"] == idim and summary["parts"][0]["particles"] == len(p)
 
@@ -487,3 +494,19 @@ def test_generated_ranges_stay_ranges(tmp_path):
     with pytest.raises(InputError, match="ends before it begins"):
         path.write_text("*SET_NODE_LIST_GENERATE\n         1\n         5         4\n")
         read_deck(path)
+
+
+@pytest.mark.parametrize("text", ["1.0E101", "-2.0D120", "1.0+101", "&BIG"])
+def test_reals_beyond_1e100_are_refused(tmp_path, text):
+    """An expression may compute one (BIG = 1e120): refused where a field uses it."""
+    path = tmp_path / "r.k"
+    path.write_text(f"*PARAMETER_EXPRESSION\nR BIG     1.0E60*1.0E60\n*CONTROL_TERMINATION\n"
+                    f"{text:>10}\n")
+    with pytest.raises(InputError, match="beyond 1e[+]100 in magnitude") as info:
+        read_deck(path)
+    assert info.value.line == 4 and info.value.field == "ENDTIM"
+    if text != "&BIG":
+        path.write_text(f"*NODE\n       1{text:>16}\n")
+        with pytest.raises(InputError, match="beyond 1e[+]100") as info:
+            read_deck(path)
+        assert info.value.line == 2 and info.value.field == "X"

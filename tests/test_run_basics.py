@@ -1,4 +1,5 @@
 """The run as a user sees it: output files, ParaView, exit codes, conservation."""
+import csv
 import json
 import os
 import shutil
@@ -45,9 +46,14 @@ def test_series_has_every_state_and_stable_names(dam_run):
     out, _ = dam_run
     states = read_pvd(out / "dam_break_2d.pvd")
     times = [t for t, _ in states]
-    # D3PLOT DT = 0.02 over 0.05: t = 0, 0.02, 0.04 and the final time
-    assert times[0] == 0.0 and abs(times[-1] - 0.05) < 1e-12
-    assert np.allclose(times, [0.0, 0.02, 0.04, 0.05], rtol=0, atol=1e-12)
+    # D3PLOT DT = 0.02 over 0.05: as LS-DYNA, each state at the first cycle at or past
+    # t = 0, 0.02, 0.04 and the end, with that cycle's own time (the step is never
+    # shortened for output): within one step after the requested time
+    dt = max(float(r["dt"]) for r in csv.DictReader(open(out / "dam_break_2d_glstat.csv")))
+    assert times[0] == 0.0 and len(times) == 4
+    for t, want in zip(times, [0.0, 0.02, 0.04, 0.05]):
+        assert want <= t < want + dt * 1.000001, (t, want, dt)
+    assert not (out / "dam_break_2d.partial.pvd").exists()
     for _, f in states:
         m = meshio.read(f)
         assert set(NAMES) <= set(m.point_data)
@@ -69,8 +75,11 @@ def test_glstat_rows(dam_run):
     import csv
     rows = list(csv.DictReader(open(out / "dam_break_2d_glstat.csv")))
     t = np.array([float(r["time"]) for r in rows])
-    # *DATABASE_GLSTAT 0.01: t = 0, 0.01, ..., 0.05
-    assert np.allclose(t, np.arange(6) * 0.01, atol=1e-9)
+    dt = np.array([float(r["dt"]) for r in rows])
+    # *DATABASE_GLSTAT 0.01: a row at the first cycle at or past t = 0, 0.01, ..., 0.05
+    want = np.arange(6) * 0.01
+    assert len(t) == 6 and t[0] == 0.0
+    assert np.all(t >= want) and np.all(t[1:] < want[1:] + dt[1:] * 1.000001), (t, dt)
     mass = np.array([float(r["total_mass"]) for r in rows])
     assert np.all(mass == mass[0])
     ke = np.array([float(r["kinetic_energy"]) for r in rows])
@@ -102,7 +111,10 @@ def test_paraview_reads_the_series(dam_run, tmp_path):
     line = [l for l in r.stdout.splitlines() if l.startswith("RESULT")]
     assert line, r.stdout + r.stderr
     res = json.loads(line[0][6:])
-    assert len(res["times"]) == 4 and abs(res["times"][-1] - 0.05) < 1e-9
+    # ParaView reads the states' own times, exactly as the PVD lists them
+    assert res["times"] == pytest.approx([t for t, _ in read_pvd(out / "dam_break_2d.pvd")],
+                                         rel=1e-15, abs=0)
+    assert len(res["times"]) == 4 and 0.05 <= res["times"][-1] < 0.051
     assert "h" in res["names"] and "pressure" in res["names"]
     assert res["n"] == 12 * 24
     assert res["h"][0] > 0
@@ -180,6 +192,9 @@ def test_uniform_expansion_follows_deriv0_law(tmp_path):
     r = sphdyna("run", deck, "--out", tmp_path / "o")
     assert r.returncode == 0, r.stderr
     h0 = 1.2 * dx
+    # the step of each state (glstat rows are written with the states here)
+    step = {float(r["time"]): float(r["dt"])
+            for r in csv.DictReader(open(tmp_path / "o" / "expand_glstat.csv"))}
     for t, f in read_pvd(tmp_path / "o" / "expand.pvd"):
         m = meshio.read(f)
         x0 = m.points[:, :2] - m.point_data["displacement"][:, :2]
@@ -205,9 +220,12 @@ def test_uniform_expansion_follows_deriv0_law(tmp_path):
         gradw[r == 0] = 0.0
         dv = vel[None, :, :] - vel[:, None, :]
         oracle = np.einsum("j,ijk,ijk->i", mass / rho, dv, gradw)
-        # the engine divides by the leapfrog's predicted density, the output carries the
-        # corrected one: they differ by O(dt^2), here (a dt ~ 0.05) about 0.2 %
-        assert np.allclose(m.point_data["div_v"][inner], oracle[inner], rtol=3e-3)
+        # the engine's div v is that of the step's predicted state, divided by its predicted
+        # density; the output carries the corrected state: they differ by O((a dt)^2) with
+        # dt the whole step that ends at the state (as LS-DYNA, states are not landed on by
+        # a shortened step), measured 2.2 (a dt)^2 here
+        tol = 3.0 * (a * step[t]) ** 2
+        assert np.allclose(m.point_data["div_v"][inner], oracle[inner], rtol=tol), (t, tol)
 
 
 def test_blow_up_stops_cleanly_and_keeps_written_states(tmp_path):
@@ -220,7 +238,12 @@ def test_blow_up_stops_cleanly_and_keeps_written_states(tmp_path):
     err = [l for l in r.stderr.splitlines() if l.startswith("sphdyna: error")]
     assert len(err) == 1 and "unstable" in err[0] and "TSSFAC" in err[0]
     assert "Traceback" not in r.stderr
-    states = read_pvd(tmp_path / "o" / "unstable_tssfac.pvd")
+    # a failed run leaves no <stem>.pvd (a build tool sees it unfinished); its states are
+    # listed in the partial PVD the message names
+    assert not (tmp_path / "o" / "unstable_tssfac.pvd").exists()
+    partial = tmp_path / "o" / "unstable_tssfac.partial.pvd"
+    assert str(partial) in err[0]
+    states = read_pvd(partial)
     assert len(states) >= 1
     for _, f in states:
         m = meshio.read(f)

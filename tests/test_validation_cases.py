@@ -69,7 +69,7 @@ def test_sod_l1_density(tmp_path):
     # far more: constant h already gives 0.047.
     r = cases.run_sod(str(tmp_path / "sod"), nxl=200, smoothed=cases.SOD_SMOOTH)
     assert r.run.ok, r.run.message
-    assert r.t == pytest.approx(0.2)
+    assert 0.2 <= r.t < 0.2 * 1.01  # the first cycle at or past ENDTIM
     assert r.l1_rho < 0.022, r.l1_rho
     assert r.l1_p < 0.03 and r.l1_u < 0.045
 

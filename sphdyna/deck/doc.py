@@ -38,7 +38,11 @@ shows how it read a card, that is the reference (`tests/test_deck_corpus.py`).
   last card are ignored; any other line after the last card is an error.
 * **Numbers.** Reals accept `1.5`, `1.`, `.5`, `1.5E3`, `1.5D3` and Fortran exponents
   without a letter (`1.0+3`, `2.5-4`, `-1.5-3`). `nan`, `inf` and `1_0` are rejected.
-  Integer fields accept integral reals (`3.`, `1.0+2`); `1.5` there is an error.
+  Integer fields accept integral reals (`3.`, `1.0+2`); `1.5` there is an error. Digits
+  are ASCII digits (a full-width `１` is not one). A real beyond 1e100 in magnitude is an
+  error (products of a few deck values must stay finite; LS-DYNA's common single-precision
+  build stops at 3.4e38, and its decks write 1e20 for "never"), and so is an integer of
+  2^63 or more.
 * **Blanks inside a number are ignored**, as LS-DYNA's Fortran reader ignores them: a field
   holding `0       0.` is 0.0 and `1 000` is 1000. This is what happens to a value written
   wider than its field: LS-DYNA cuts the card by column (a DEATH of ` 1.00000E20`, 11
@@ -70,8 +74,9 @@ shows how it read a card, that is the reference (`tests/test_deck_corpus.py`).
   on the next line (the ` +` is removed and the parts joined). Several names may follow
   one `*INCLUDE`. Includes nest; an include cycle, or a file that cannot be found, is an
   error reported at the `*INCLUDE` line.
-* **Files** must be UTF-8 (ASCII is) text. A NUL byte or bytes that are not UTF-8 make
-  the file "binary": an error at the line where they occur.
+* **Files** must be UTF-8 (ASCII is) text; a comment line (`$` in column 1) may hold any
+  bytes (a name in latin-1). A NUL byte anywhere, or bytes that are not UTF-8 outside a
+  comment, are an error at the line where they occur.
 
 ## Parameters
 
@@ -162,12 +167,20 @@ deck order), `*INITIAL_VELOCITY_GENERATION`, `*INITIAL_VELOCITY_NODE`.
 of a part set (STYP 1, the default), a part (2) or a node set (3); ID 0 means every
 particle. n is (NX, NY, NZ) normalised, c = (XC, YC, ZC), OMEGA in radians per unit time.
 
-## Time step
+## Time step, output times, deactivation
 
 The step is TSSFAC x the CFL limit (docs/theory.md). A negative TSSFAC names the curve
 -TSSFAC of the scale factor against time. LCTM names a curve of the largest step allowed
 against time. DTMIN > 0 (*CONTROL_TERMINATION) stops the run (exit 3) once the step falls
 below DTMIN x the first step.
+
+As in LS-DYNA, the step is never shortened for output or for the end: a state
+(`*DATABASE_BINARY_D3PLOT` DT) or glstat row (`*DATABASE_GLSTAT` DT) is written at the
+first cycle at or past its time, with that cycle's own time, at most one per cycle, and
+the run ends at the first cycle at or past ENDTIM. `*CONTROL_SPH` MAXV: a particle faster
+than MAXV is deactivated, as LS-DYNA does: it stops where it is and takes no further part
+(the `active` field of the VTU states is 0 for it); the log names the fastest of each
+cycle's deactivated particles.
 
 ## What is modelled, skipped or refused
 
@@ -213,7 +226,8 @@ SPH test, a water column on a plate), and what sphdyna does with each:
   MASS. In 2D (IDIM 2, -2) the mass is taken as given, i.e. per unit depth.
 * `*DEFINE_SPH_MESH_BOX`: one particle at the centre of each of the NX x NY x NZ
   sub-cells (x varies fastest, then y, then z); mass = RO x sub-cell volume. With IDIM 2
-  or -2, NZ and ZLEN are ignored: z = ZMIN and the volume is DX x DY x 1 (unit depth).
+  or -2, NZ and ZLEN are ignored, ZMIN must be 0 (a 2D deck lies in the x-y plane; so must
+  every `*NODE` of an SPH particle) and the volume is DX x DY x 1 (unit depth).
   Generated particles get node ids counting up from the largest `*NODE` id + 1, box by
   box in deck order. `Scene.particles()` lists `*ELEMENT_SPH` particles first (deck
   order, NEND ranges expanded), then the mesh boxes.
@@ -253,7 +267,7 @@ MEANING = {
     "ncbs": "cycles between re-sorts in LS-DYNA", "boxid": "*DEFINE_BOX limiting the domain",
     "CONTROL_SPH.dt": "time at which SPH stops", "idim": "3 = 3D, 2 = plane strain, -2 = axisymmetric",
     "nmneigh": "initial neighbours per particle (memory hint)", "form": "particle formulation",
-    "CONTROL_SPH.start": "time at which SPH starts", "maxv": "particles faster are deactivated",
+    "CONTROL_SPH.start": "time at which SPH starts", "maxv": "particles faster are deactivated: each stops where it is and no longer interacts",
     "cont": "1 = no interaction between different SPH parts", "deriv": "dh/dt law (0 or 1)",
     "ini": "initial h algorithm", "ishow": "display of deactivated particles",
     "ierod": "erosion treatment", "icont": "contact of deactivated particles",

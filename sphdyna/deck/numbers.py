@@ -6,10 +6,13 @@ import math
 import re
 
 # mantissa, then an exponent with a letter (E/D) or a bare sign (Fortran's 1.0+3)
+# ASCII digits only: Python's \d and float() also take other scripts' digits (full-width
+# '１'), which no keyword deck means
 _FLOAT = re.compile(
-    r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eEdD][+-]?\d+|[+-]\d+)?"
+    r"[+-]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eEdD][+-]?[0-9]+|[+-][0-9]+)?"
 )
-_FORTRAN_EXP = re.compile(r"(?<=[\d.])([+-]\d+)$")
+_FORTRAN_EXP = re.compile(r"(?<=[0-9.])([+-][0-9]+)$")
+_INT = re.compile(r"[+-]?[0-9]+")
 
 
 def parse_float(text: str) -> float:
@@ -23,16 +26,26 @@ def parse_float(text: str) -> float:
     value = float(s)
     if not math.isfinite(value):
         raise ValueError(f"{text.strip()!r} overflows a double")
+    check_magnitude(value, text)
     return value
+
+
+# Reals beyond this are refused: products of a few deck values must stay finite (LS-DYNA's
+# common single-precision build stops at 3.4e38; 1e20 is the usual "never" of its decks).
+MAX_REAL = 1e100
+
+
+def check_magnitude(value, text):
+    if abs(value) > MAX_REAL:
+        raise ValueError(f"{str(text).strip()!r} is beyond {MAX_REAL:g} in magnitude, the "
+                         "largest value sphdyna reads")
 
 
 def parse_int(text: str) -> int:
     """Parse an integer field; an integral real such as '3.' or '1.0+2' is accepted."""
     s = text.strip()
-    try:
+    if _INT.fullmatch(s):
         return int(s)
-    except ValueError:
-        pass
     try:
         value = parse_float(s)
     except ValueError:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import math
 import os
 import re
 
@@ -14,7 +15,7 @@ from sphdyna.model.scene import Scene
 from . import expr
 from .cards import Card, F, Keyword
 from .keywords import DEFINES, KEYWORDS, FieldProblem, refusal_reason, skip_reason
-from .numbers import parse_float, parse_int
+from .numbers import check_magnitude, parse_float, parse_int
 from .source import Block, include_names, load_text, split_blocks
 from .table import read_table
 
@@ -333,12 +334,14 @@ class DeckReader:
                 value = self._param_value(s, f.type)
             elif f.type is int:
                 value = parse_int(s)
-                if abs(value) >= 2**63:
-                    raise ValueError(f"{s!r} is too large for an integer field")
             elif f.type is float:
                 value = parse_float(s)
             else:
                 value = s
+            if f.type is int and abs(value) >= 2**63:
+                raise ValueError(f"{s!r} = {value:.3g} is too large for an integer field")
+            if f.type is float:
+                check_magnitude(value, s)
         except ValueError as exc:
             raise InputError(str(exc), file=block.file, line=line, keyword=block.name,
                              field=f.name) from None
@@ -458,6 +461,8 @@ class DeckReader:
                 value = raw
             else:
                 value = parse_float(raw)
+            if ptype is not str and not math.isfinite(value):
+                raise ValueError(f"evaluates to {value}, not a finite number")
             if ptype is int:
                 # Fortran assignment of a real to an integer truncates
                 value = int(value)

@@ -68,15 +68,29 @@ def load_text(path: str, at: tuple | None = None) -> str:
         raise InputError("binary file (NUL byte): not a keyword deck", file=path, line=line)
     try:
         text = data.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        line = data.count(b"\n", 0, exc.start) + 1
-        raise InputError("binary file (bytes that are not UTF-8 text): not a keyword deck",
-                         file=path, line=line) from None
+    except UnicodeDecodeError:
+        text = _decode_lines(data, path)
     if text.startswith("\ufeff"):
         text = text[1:]
     if "\r" in text:
         text = text.replace("\r\n", "\n").replace("\r", "\n")
     return text
+
+
+def _decode_lines(data: bytes, path: str) -> str:
+    """A deck that is not all UTF-8: comment lines may hold anything (a name in latin-1, a
+    pre-processor's banner) and are read as latin-1; any other line must be UTF-8."""
+    out = []
+    for i, raw in enumerate(data.split(b"\n")):
+        try:
+            out.append(raw.decode("utf-8"))
+        except UnicodeDecodeError:
+            if raw[:1] != b"$":
+                raise InputError("bytes that are not UTF-8 text outside a comment: not a "
+                                 "keyword deck (or save it as UTF-8)", file=path,
+                                 line=i + 1) from None
+            out.append(raw.decode("latin-1"))
+    return "\n".join(out)
 
 
 def split_blocks(text: str, path: str):

@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .numbers import MAX_REAL
+
 _DIGITS = b"0123456789"
 
 
@@ -126,7 +128,10 @@ def _convert_column(cells, arr, f, a, b, rows, skip, odd, slow_field):
     if fast.all():
         try:
             arr[:] = cells.astype(arr.dtype)
-            return
+            # numpy reads 1.0E5001 as inf: then the careful parser names the line
+            if f.type is not float or (np.abs(arr) <= MAX_REAL).all():
+                return
+            fast = None
         except (ValueError, OverflowError):
             pass
     else:
@@ -153,6 +158,9 @@ def _convert_column(cells, arr, f, a, b, rows, skip, odd, slow_field):
             arr[fast] = trial.astype(arr.dtype)[fast]
         except (ValueError, OverflowError):
             slow |= fast
+    if f.type is float:
+        # overflowed to inf, beyond MAX_REAL (or not converted yet): the careful parser decides
+        slow |= ~skip & ~(np.abs(arr) <= MAX_REAL)
     if f.type is float and slow.any():
         slow = _fortran_column(cells, arr, slow)
     for i in np.flatnonzero(slow):
@@ -182,7 +190,7 @@ def _fortran_column(cells, arr, slow):
         values = np.ascontiguousarray(out).view(f"S{w + 1}").ravel().astype(np.float64)
     except (ValueError, OverflowError):
         return slow
-    if not np.isfinite(values).all():
+    if not (np.abs(values) <= MAX_REAL).all():
         return slow
     arr[idx] = values
     return np.zeros_like(slow)

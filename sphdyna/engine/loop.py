@@ -51,7 +51,13 @@ class Simulation:
         self.divv = np.zeros(n)
         self.nnb = np.zeros(n, dtype=np.int64)
         self.active = np.ones(n, dtype=bool)
+        # particles deactivated for good (*CONTROL_SPH MAXV): they stop where they are and
+        # take no further part, as LS-DYNA deactivates them
+        self.dead = np.zeros(n, dtype=bool)
+        self.deactivated: list[str] = []   # one line per deactivation event, for the log
         self.has_fixed = bool(st.fixed.any())
+        v2 = np.einsum("ij,ij->i", st.v, st.v) if n else np.zeros(0)
+        self.v0_max = float(np.sqrt(v2.max())) if n else 0.0
         self.rebuilds = 0
         # wall time per stage, for the benchmark's breakdown (perf_counter is ~50 ns)
         self.timers = {"grid": 0.0, "pairs": 0.0, "update": 0.0}
@@ -65,6 +71,8 @@ class Simulation:
         self.packed = np.empty((0, forces.NPACK))
         self._buf = np.empty((0, 0, forces.NACC))
         self._update_windows(force=True)
+        if cfg.maxv < 1e15:
+            self._deactivate(cfg.maxv)  # already too fast at the start: before any force
         self._update_loads()
         self._rebuild()
         self._rates()
@@ -101,7 +109,7 @@ class Simulation:
 
         st.permute(perm_real)
         for name in ("acc", "v_half", "drho", "drho_old", "de", "de_old", "divv", "nnb",
-                     "active"):
+                     "active", "dead"):
             setattr(self, name, np.ascontiguousarray(getattr(self, name)[perm_real]))
         rank = np.empty(n, dtype=np.int64)
         rank[perm_real] = np.arange(n)
@@ -139,7 +147,7 @@ class Simulation:
         on = (self.t >= w[:, 0]) & (self.t < w[:, 1])
         if force or not np.array_equal(on, getattr(self, "_on", None)):
             self._on = on
-            self.active[:] = on[self.st.part]
+            self.active[:] = on[self.st.part] & ~self.dead
 
     def _update_loads(self):
         cfg = self.cfg
@@ -240,20 +248,51 @@ class Simulation:
         self._check_health()
         self.timers["update"] += time.perf_counter() - t0
 
+    def _deactivate(self, maxv):
+        """*CONTROL_SPH MAXV: particles faster than MAXV are deactivated (LS-DYNA): each
+        stops where it is (velocity 0, every DOF held) and no longer interacts."""
+        st = self.st
+        fast = (np.einsum("ij,ij->i", st.v, st.v) > maxv * maxv) & ~self.dead
+        if not fast.any():
+            return
+        rows = np.flatnonzero(fast)
+        speed = np.sqrt(np.einsum("ij,ij->i", st.v[rows], st.v[rows]))
+        k = int(np.argmax(speed))
+        self.deactivated.append(
+            f"t={self.t:.6g} (cycle {self.cycle}): {rows.size} particle(s) faster than MAXV "
+            f"{maxv:g} deactivated, the fastest node {int(st.nid[rows[k]])} at "
+            f"{speed[k]:.4g} (*CONTROL_SPH MAXV); {int(self.dead.sum()) + rows.size} in all")
+        self.dead[rows] = True
+        self.active[rows] = False
+        st.v[rows] = 0.0
+        self.v_half[rows] = 0.0
+        st.fixed[rows] = True
+        self.has_fixed = True
+
     def _check_health(self):
         st, cfg = self.st, self.cfg
         ok, vmax2, rmin = integrate.health(st.n, st.x, st.v, st.rho)
+        if ok and cfg.maxv < 1e15 and vmax2 > cfg.maxv * cfg.maxv:
+            self._deactivate(cfg.maxv)
+            ok, vmax2, rmin = integrate.health(st.n, st.x, st.v, st.rho)
         reason = None
+        advice = "reduce TSSFAC in *CONTROL_TIMESTEP (now {:.3g})".format(self.tssfac())
         if not ok:
             reason = "non-finite positions, velocities or densities"
         elif rmin <= 0:
             reason = "a density became zero or negative"
         elif cfg.c_ref > 0 and math.sqrt(vmax2) > 50.0 * cfg.c_ref:
-            reason = f"particle speed {math.sqrt(vmax2):.3g} exceeds 50 x the sound speed"
+            i = int(np.argmax(np.einsum("ij,ij->i", st.v, st.v)))
+            reason = (f"node {int(st.nid[i])} moves at {math.sqrt(vmax2):.3g}, over 50 x the "
+                      f"largest sound speed ({cfg.c_ref:.3g})")
+            if self.v0_max > 50.0 * cfg.c_ref:
+                # not a step too large: the deck starts a particle that fast
+                advice = (f"the initial velocities already reach {self.v0_max:.3g}: check "
+                          "them (*INITIAL_VELOCITY...), or set *CONTROL_SPH MAXV to "
+                          "deactivate particles faster than it")
         if reason:
             raise RunError(f"the run became unstable at t={self.t:.6g} (cycle {self.cycle}, "
-                           f"dt={self.dt:.3g}): {reason}; reduce TSSFAC in "
-                           "*CONTROL_TIMESTEP (now {:.3g})".format(self.tssfac()))
+                           f"dt={self.dt:.3g}): {reason}; {advice}")
 
     # ---- output --------------------------------------------------------------------------
     def _nearest(self):
@@ -276,6 +315,8 @@ class Simulation:
             "mass": st.mass.copy(), "part_id": st.pid.copy(), "internal_energy": st.e.copy(),
             "neighbours": self.nnb.copy(), "div_v": self.divv.copy(), "strain_rate": sr,
             "node_id": st.nid.copy(),
+            # 0 once a particle is deactivated (MAXV) or outside its SPH time window
+            "active": self.active.astype(np.uint8),
             # NaN where a particle has no neighbour at all
             "nearest_distance": np.where(np.isfinite(nn := self._nearest()), nn, np.nan),
         }

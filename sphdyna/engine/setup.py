@@ -5,13 +5,14 @@ and numbers. It decides once which physics terms the scene needs.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from sphdyna.model import (EosGruneisen, EosIdealGas, EosLinearPolynomial, EosMurnaghan,
                            InputError)
-from sphdyna.model.validate import keyword_name
+from sphdyna.model.validate import keyword_name, memory_bytes
 from . import eos as eosmod
 from .boundaries import RIGID, SYMMETRY
 from .kernels import SUPPORT
@@ -61,6 +62,7 @@ class RunConfig:
     tssfac_curve: object         # Curve of t when TSSFAC < 0 (its id is -TSSFAC), else None
     dt_max_curve: object         # LCTM: Curve of the largest step against t, else None
     dtmin: float                 # stop when the step falls below DTMIN x the first step
+    maxv: float                  # *CONTROL_SPH MAXV: faster particles are deactivated
     endtim: float
     endcyc: int
     deriv: int
@@ -133,19 +135,66 @@ class State:
             setattr(self, name, np.ascontiguousarray(getattr(self, name)[order]))
 
 
-def _part_h0(scene, x, pids, part_index):
-    """h0 per part (index of ``pids``), as LS-DYNA: CSLH x the largest nearest distance."""
+# a part's largest nearest distance this many times its median one is reported: h0 is set
+# by a few stray particles, not by the part's spacing
+STRAY_FACTOR = 4.0
+BYTES_PER_NEIGHBOUR = 8          # the list's int32 index and its share of the pair pass
+
+
+def _part_h0(scene, x, pids, part_index, nids, notes):
+    """h0 per part (index of ``pids``), as LS-DYNA: CSLH x the largest nearest distance.
+
+    Keeps LS-DYNA's rule, but a part whose largest nearest distance is far above its typical
+    one gets a note (appended to ``notes``) naming the particle that sets h0, with the
+    neighbour count and list memory that h0 gives; a first list that would not fit in the
+    machine's memory is refused."""
     secs = [scene.sections[scene.parts[p].secid] for p in pids]
     cslh = np.array([sec.cslh for sec in secs])
     sphini = np.array([sec.sphini for sec in secs])
+    nearest = np.empty(len(part_index))
     try:
-        return initial_h(x, part_index, cslh, sphini)
+        h0 = initial_h(x, part_index, cslh, sphini, nearest=nearest)
     except H0Error as exc:
         raise _err(secs[exc.part], keyword_name(secs[exc.part]), "SPHINI",
                    f"part {pids[exc.part]}: cannot compute h0 ({exc.reason})") from None
+    dim = x.shape[1]
+    kern = {int(sec.sphkern) for sec in secs}
+    supp = max(SUPPORT[k] for k in kern)
+    total = 0.0
+    for k, pid in enumerate(pids):
+        sel = np.flatnonzero(part_index == k)
+        d = nearest[sel]
+        if sel.size < 2 or not np.isfinite(d).all():
+            continue
+        typical = float(np.median(d))
+        if not typical > 0:
+            continue  # most of the part coincides: h0 comes from the rest (no estimate)
+        # neighbours of a particle: those of its part within the support, at the typical
+        # spacing, the whole part at most
+        # in logs: a stray node can make h0 (and the ball) overflow a double
+        log_ball = dim * math.log(supp * float(h0[k]) / typical) + \
+            math.log(math.pi if dim == 2 else 4.0 / 3.0 * math.pi)
+        per = float(sel.size) if log_ball > math.log(sel.size) else math.exp(log_ball)
+        total += per * sel.size
+        worst = int(np.argmax(d))
+        if d[worst] > STRAY_FACTOR * typical:
+            notes.append(
+                f"part {pid}: h0 = CSLH x the largest nearest distance (LS-DYNA's rule) = "
+                f"{h0[k]:.4g} is set by node {int(nids[sel][worst])}, {d[worst]:.4g} from its "
+                f"nearest neighbour, {d[worst] / typical:.3g} x the part's typical spacing "
+                f"{typical:.4g}; every particle of the part gets that h (about {per:.3g} "
+                "neighbours each): move or remove that node, or give SPHINI")
+    need = total * BYTES_PER_NEIGHBOUR
+    have = memory_bytes()
+    if have and need > 0.8 * have:
+        raise InputError(f"the first neighbour list would need about {need / 2**30:.3g} GiB "
+                         f"({total:.3g} neighbour entries) and this machine has "
+                         f"{have / 2**30:.3g} GiB: check the parts' h0 (sphdyna check) and "
+                         "SPHINI or CSLH", file=scene.source, line=1)
+    return h0
 
 
-def part_h0(scene) -> dict[int, float]:
+def part_h0(scene, notes=None) -> dict[int, float]:
     """h0 per part id, computed exactly as a run computes it (`sphdyna check`)."""
     pts = scene.particles()
     # parts whose section is not modelled (listed among the deck's problems) have no h0
@@ -155,7 +204,8 @@ def part_h0(scene) -> dict[int, float]:
     keep = np.isin(pts.pid, pids)
     part_index = np.searchsorted(np.array(pids), pts.pid[keep]).astype(np.int64)
     dim = 3 if scene.sph.idim == 3 else 2
-    h0 = _part_h0(scene, np.ascontiguousarray(pts.x[keep][:, :dim]), pids, part_index)
+    h0 = _part_h0(scene, np.ascontiguousarray(pts.x[keep][:, :dim]), pids, part_index,
+                  pts.nid[keep], notes if notes is not None else [])
     return {p: float(h) for p, h in zip(pids, h0)}
 
 
@@ -249,7 +299,8 @@ def build(scene, user_h=None) -> tuple[RunConfig, State]:
 
     # MASS of a 2D deck is per unit thickness (docs/theory.md)
     mass = np.ascontiguousarray(pts.mass, dtype=np.float64)
-    h0_part = _part_h0(scene, x, pids, part_index)
+    notes = []
+    h0_part = _part_h0(scene, x, pids, part_index, pts.nid, notes)
     h0 = h0_part[part_index]
 
     eos_kind = np.array([r[0] for r in eos_rows], dtype=np.int64)
@@ -365,6 +416,7 @@ def build(scene, user_h=None) -> tuple[RunConfig, State]:
     cfg = RunConfig(
         dim=dim, kern=kern, supp=supp, tssfac=tss, dtinit=ts.dtinit, tssfac_curve=tss_curve,
         dt_max_curve=_curve(scene, ts.lctm), dtmin=term.dtmin if term is not None else 0.0,
+        maxv=sph.maxv if sph.maxv > 0 else 1e15,
         endtim=endtim,
         endcyc=endcyc, deriv=int(sph.deriv), alpha=alpha, beta=beta,
         with_av=(alpha > 0 or beta > 0), with_visc=bool(np.any(mu_p > 0)),
@@ -374,6 +426,7 @@ def build(scene, user_h=None) -> tuple[RunConfig, State]:
         plane_fric=np.array(plane_f, dtype=np.float64), plane_kind=np.array(plane_k, np.int64),
         out_dt=out_dt, glstat_dt=glstat_dt, parts=parts, eos_kind=eos_kind, eos_prm=eos_prm,
         windows=windows, c_ref=c_ref, user_h=hook, user_parts=user_p, title=scene.title,
+        notes=notes,
     )
     return cfg, st
 

@@ -26,7 +26,7 @@ class H0Error(ValueError):
         self.reason = message
 
 
-def initial_h(x, part_index, cslh, sphini):
+def initial_h(x, part_index, cslh, sphini, nearest=None):
     """h0 per part: CSLH * max_i(nearest same-part distance), or SPHINI when > 0.
 
     x float64[N, dim]; part_index int[N] in 0..P-1; cslh, sphini float64[P].
@@ -34,6 +34,8 @@ def initial_h(x, part_index, cslh, sphini):
     An empty part gets SPHINI (or 0.0: it has no particle to use it).
     Raises ValueError for a part of one particle without SPHINI (no nearest
     neighbour exists) or whose particles all coincide (h0 would be 0).
+    ``nearest``: a float64[N] array to receive each particle's nearest same-part distance
+    (NaN where the part's h0 comes from SPHINI).
     """
     x = np.ascontiguousarray(x, dtype=np.float64)
     part_index = np.asarray(part_index, dtype=np.int64)
@@ -49,6 +51,9 @@ def initial_h(x, part_index, cslh, sphini):
     sel = need[part_index]
     if sel.any():
         d = nearest_same_part(x[sel], part_index[sel])
+        if nearest is not None:
+            nearest[:] = np.nan
+            nearest[sel] = d
         dsml = np.full(p, -np.inf)
         np.maximum.at(dsml, part_index[sel], d)  # one vector op, no python loop over particles
         for q in np.flatnonzero(need):

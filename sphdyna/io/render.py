@@ -27,6 +27,8 @@ import xml.etree.ElementTree as ET
 
 import numpy as np
 
+from sphdyna.model.errors import InputError
+
 SCALARS_HELP = ("any point-data name of the VTU (pressure, h, density, neighbours, ...); a "
                 "vector (velocity, displacement, acceleration) is drawn as its magnitude")
 
@@ -36,14 +38,23 @@ UNITS = {"pressure": "Pa", "h": "m", "density": "kg/m^3", "velocity": "m/s",
 
 
 def read_pvd(pvd_path):
-    """[(time, vtu path)] of a PVD collection, in file order."""
-    root = ET.parse(pvd_path).getroot()
+    """[(time, vtu path)] of a PVD collection, in file order; InputError when it is not one."""
+    if not os.path.isfile(pvd_path):
+        raise InputError(f"no run series {pvd_path!r} (give the .pvd a run wrote; a run that "
+                         "did not finish leaves <stem>.partial.pvd)")
+    try:
+        root = ET.parse(pvd_path).getroot()
+    except (ET.ParseError, OSError) as exc:
+        raise InputError(f"{pvd_path}: not a readable PVD file ({exc})") from None
     base = os.path.dirname(os.path.abspath(pvd_path))
     out = []
     for ds in root.iter("DataSet"):
         out.append((float(ds.get("timestep", "0")), os.path.join(base, ds.get("file"))))
     if not out:
-        raise ValueError(f"{pvd_path}: no DataSet entries")
+        raise InputError(f"{pvd_path}: no DataSet entries")
+    missing = [f for _, f in out if not os.path.isfile(f)]
+    if missing:
+        raise InputError(f"{pvd_path}: lists {missing[0]!r}, which does not exist")
     return out
 
 
@@ -59,7 +70,8 @@ def _quiet_vtk():
 
 def _scalar(mesh, name):
     if name not in mesh.point_data:
-        raise KeyError(f"no point data {name!r}; the VTU has {sorted(mesh.point_data.keys())}")
+        raise InputError(f"--scalar {name}: no such point data; the states have "
+                         f"{', '.join(sorted(mesh.point_data.keys()))}")
     a = np.asarray(mesh.point_data[name], dtype=float)
     return np.linalg.norm(a, axis=1) if a.ndim == 2 else a
 
@@ -189,8 +201,13 @@ sphere of diameter GLYPH_SCALE x h (LS-PrePost's convention: 0.3; 1.0 for the ra
 coloured by SCALAR, off-screen (no display needed)."""
 
 
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # bad options are bad input: one line, exit 2
+        raise InputError(f"view: {message}")
+
+
 def main(argv=None):
-    ap = argparse.ArgumentParser(prog="python -m sphdyna.io.render", description=VIEW_HELP)
+    ap = _Parser(prog="sphdyna view", description=VIEW_HELP)
     ap.add_argument("pvd", help="the run's .pvd file")
     ap.add_argument("gif", help="the animated GIF to write")
     ap.add_argument("--glyph-scale", type=float, default=0.3,

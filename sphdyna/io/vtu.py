@@ -2,11 +2,12 @@
 
 Every file is written beside its final name and renamed into place, so a reader (or a crash,
 or Ctrl-C) never sees half a file; the PVD is rewritten after each state and so always lists
-exactly the states that exist.
+exactly the states that exist. Its time of each state is the state's own time.
 """
 from __future__ import annotations
 
 import os
+import re
 from xml.sax.saxutils import quoteattr
 
 import meshio
@@ -37,15 +38,34 @@ def write_vtu(path, points, point_data):
     _replace(tmp, path)
 
 
+def clear_run_files(out_dir, stem):
+    """Remove what an earlier run of ``stem`` left in ``out_dir`` (its PVD, partial PVD,
+    states and glstat), so a new run never lists or sits beside stale states. Nothing
+    else in the folder is touched."""
+    state = re.compile(re.escape(stem) + r"_\d{4,}\.vtu(\.part)?$")
+    own = {f"{stem}.pvd", f"{stem}.partial.pvd", f"{stem}_glstat.csv"}
+    for name in os.listdir(out_dir):
+        if name in own or state.match(name) or name in {f + ".part" for f in own}:
+            os.remove(os.path.join(out_dir, name))
+
+
 class PvdSeries:
-    """DIR/<stem>.pvd plus DIR/<stem>_NNNN.vtu, one per state."""
+    """DIR/<stem>_NNNN.vtu, one per state, listed while the run goes by
+    DIR/<stem>.partial.pvd; ``finish()`` renames it DIR/<stem>.pvd. So a <stem>.pvd exists
+    only for a run that ended normally (a build tool can rely on it), and a failed or
+    interrupted run leaves its readable states listed in the partial PVD."""
 
     def __init__(self, out_dir, stem):
         self.out_dir = os.fspath(out_dir)
         self.stem = stem
         self.entries: list[tuple[float, str]] = []
         os.makedirs(self.out_dir, exist_ok=True)
-        self.pvd_path = os.path.join(self.out_dir, f"{stem}.pvd")
+        self.final_path = os.path.join(self.out_dir, f"{stem}.pvd")
+        self.pvd_path = os.path.join(self.out_dir, f"{stem}.partial.pvd")
+
+    def finish(self):
+        _replace(self.pvd_path, self.final_path)
+        self.pvd_path = self.final_path
 
     def add(self, time, points, point_data):
         name = f"{self.stem}_{len(self.entries):04d}.vtu"
@@ -59,7 +79,7 @@ class PvdSeries:
                  '<VTKFile type="Collection" version="0.1" byte_order="LittleEndian">',
                  "  <Collection>"]
         for t, name in self.entries:
-            lines.append(f'    <DataSet timestep="{t:.9g}" group="" part="0" file={quoteattr(name)}/>')
+            lines.append(f'    <DataSet timestep="{t!r}" group="" part="0" file={quoteattr(name)}/>')
         lines += ["  </Collection>", "</VTKFile>", ""]
         tmp = self.pvd_path + ".part"
         with open(tmp, "w") as f:

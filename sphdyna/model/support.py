@@ -63,9 +63,6 @@ RULES: tuple[Rule, ...] = (
     Rule(k.ControlSPH, "iavis", lambda v: v == 1, "IAVIS 1 asks for the solid-element bulk "
          "viscosity; sphdyna applies Monaghan's artificial viscosity with the same Q1 and Q2",
          action=WARN),
-    Rule(k.ControlSPH, "maxv", lambda v: 0 < v < 1e15, "MAXV {v:g}: particles faster than "
-         "MAXV are not deactivated (not modelled yet); a runaway particle stops the run",
-         action=WARN),
     Rule(k.ControlTimestep, "dt2ms", _nonzero, "mass scaling (DT2MS) is not modelled",
          ok="0"),
     Rule(k.ControlTimestep, "dt2msf", _nonzero, "mass scaling (DT2MSF) is not modelled",

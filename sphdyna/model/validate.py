@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 
 from . import keywords as k
@@ -38,6 +40,26 @@ def keyword_name(obj) -> str:
     return KEYWORD_OF.get(type(obj), type(obj).__name__)
 
 
+# the least a particle costs in a run: its state, its share of the neighbour list
+BYTES_PER_PARTICLE = 1024
+
+
+def memory_bytes() -> int:
+    """Physical memory, or the process's address-space limit where that is lower."""
+    try:
+        have = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    except (ValueError, OSError, AttributeError):
+        have = 0
+    try:
+        import resource
+        soft, _ = resource.getrlimit(resource.RLIMIT_AS)
+        if soft != resource.RLIM_INFINITY and soft > 0:
+            have = min(have, soft) if have else soft
+    except (ImportError, ValueError, OSError):
+        pass
+    return have
+
+
 def _fail(obj, field, message, loc=None):
     file, line = loc if loc is not None else obj.where(field)
     return InputError(message, file=file or None, line=line or None, keyword=keyword_name(obj),
@@ -64,8 +86,8 @@ class _Checker:
         self.sections()
         self.materials()
         self.parts()
+        self.mesh_boxes()  # before anything lists the boxes' particles
         self.tables()
-        self.mesh_boxes()
         self.curves_boxes()
         self.sets()
         self.loads_boundaries()
@@ -132,6 +154,8 @@ class _Checker:
     def parts(self):
         s = self.s
         for part in s.parts.values():
+            if part.pid <= 0:
+                raise _fail(part, "pid", f"PID {part.pid}: ids must be > 0")
             self.ref(part, "secid", part.secid, s.sections, "*SECTION_SPH", zero_ok=False,
                      kind="sections")
             self.ref(part, "mid", part.mid, s.materials, "material (*MAT_...)", zero_ok=False,
@@ -159,6 +183,12 @@ class _Checker:
     def tables(self):
         s = self.s
         nodes, el = s.nodes, s.sph_elements
+        for rows, what in ((nodes, "node"), (el, "SPH element")):
+            bad = rows.nid <= 0
+            if bad.any():
+                i = int(np.flatnonzero(bad)[0])
+                raise _fail(rows, "nid", f"{what} id {rows.nid[i]}: ids must be > 0",
+                            loc=rows.where(i))
         self._dupes(nodes, nodes.nid, "node id")
         self._dupes(el, el.nid, "SPH element id")
         if len(el):
@@ -182,6 +212,15 @@ class _Checker:
             if bad.any():
                 i = int(np.flatnonzero(bad)[0])
                 raise _fail(el, "mass", "MASS is not finite", loc=el.where(i))
+            if s.sph.idim != 3:
+                order = np.argsort(nodes.nid)
+                rows = order[np.searchsorted(nodes.nid, el.nid, sorter=order)]
+                off = nodes.x[rows, 2] != 0
+                if off.any():
+                    i = int(rows[np.flatnonzero(off)[0]])
+                    raise _fail(nodes, "z", f"node {nodes.nid[i]} has z = {nodes.x[i, 2]:g}: "
+                                f"a 2D deck (IDIM {s.sph.idim}) lies in the x-y plane, z = 0",
+                                loc=nodes.where(i))
         ivn = s.initial_velocity_nodes
         if len(ivn):
             known = np.isin(ivn.nid, s.all_node_ids())
@@ -196,7 +235,11 @@ class _Checker:
     def mesh_boxes(self):
         s = self.s
         idim = s.sph.idim
+        total = len(s.sph_elements)
         for box in s.mesh_boxes:
+            if idim != 3 and box.zmin != 0:
+                raise _fail(box, "zmin", f"ZMIN {box.zmin:g}: a 2D deck (IDIM {idim}) lies "
+                            "in the x-y plane, z = 0")
             self.ref(box, "ipid", box.ipid, s.parts, "*PART", zero_ok=False)
             counts = [("nx", box.nx), ("ny", box.ny)] + ([("nz", box.nz)] if idim == 3 else [])
             for name, n in counts:
@@ -207,6 +250,17 @@ class _Checker:
             for name, v in lens:
                 if not v > 0:
                     raise _fail(box, name, f"{name.upper()} {v} must be > 0")
+                lo = getattr(box, name[0] + "min")
+                with np.errstate(over="ignore"):
+                    if not np.isfinite(np.float64(lo) + np.float64(v)):
+                        raise _fail(box, name, f"{name.upper()} {v:g} from {lo:g} reaches "
+                                    "past the largest double")
+            total += box.count(idim)
+            have = memory_bytes()
+            if have and total * BYTES_PER_PARTICLE > have:
+                raise _fail(box, "nx", f"{box.count(idim):.4g} particles ({total:.4g} in all): "
+                            f"more than this machine's {have / 2**30:.3g} GiB can hold at "
+                            f"about {BYTES_PER_PARTICLE} bytes each")
 
     def curves_boxes(self):
         for c in self.s.curves.values():
@@ -267,8 +321,7 @@ class _Checker:
             self.ref(rw, "nsid", rw.nsid, s.node_sets, "*SET_NODE")
             self.ref(rw, "nsidex", rw.nsidex, s.node_sets, "*SET_NODE")
             self.ref(rw, "boxid", rw.boxid, s.boxes, "*DEFINE_BOX")
-            if not np.any(rw.normal()):
-                raise _fail(rw, "xh", "the wall normal (head minus tail) is zero")
+            _plane(rw, ("xt", "yt", "zt"), ("xh", "yh", "zh"))
             if flat and rw.zh != rw.zt:
                 raise _fail(rw, "zh", "in a 2D deck a wall's normal must lie in the x-y plane")
         for iv in s.initial_velocities:
@@ -283,8 +336,7 @@ class _Checker:
                            3: (s.node_sets, "*SET_NODE")}[g.styp]
             self.ref(g, "id", g.id, table, what)
         for sp in s.symmetry_planes:
-            if not any((sp.vhx - sp.vtx, sp.vhy - sp.vty, sp.vhz - sp.vtz)):
-                raise _fail(sp, "vhx", "the plane normal (head minus tail) is zero")
+            _plane(sp, ("vtx", "vty", "vtz"), ("vhx", "vhy", "vhz"))
             if flat and sp.vhz != sp.vtz:
                 raise _fail(sp, "vhz", "in a 2D deck a plane's normal must lie in the x-y "
                             "plane")
@@ -312,6 +364,19 @@ class _Checker:
             raise InputError("the deck has no SPH particles (*ELEMENT_SPH or "
                              "*DEFINE_SPH_MESH_BOX)", file=self.start[0], line=self.start[1],
                              keyword="ELEMENT_SPH")
+
+
+def _plane(rec, tail_names, head_names):
+    """A plane's normal is head minus tail: it must be non-zero and computable."""
+    tail = np.array([getattr(rec, n) for n in tail_names])
+    head = np.array([getattr(rec, n) for n in head_names])
+    with np.errstate(over="ignore", invalid="ignore"):
+        length = float(np.linalg.norm(head - tail))
+    if not np.isfinite(length):
+        raise _fail(rec, head_names[0], "the plane's head and tail are too far apart for a "
+                    "normal to be computed (coordinates near the largest double)")
+    if length == 0:
+        raise _fail(rec, head_names[0], "the plane normal (head minus tail) is zero")
 
 
 def validate(scene: Scene, for_run: bool = False, collect: bool = False) -> Scene:

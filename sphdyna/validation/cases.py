@@ -241,7 +241,8 @@ def sod_params(nxl, hopt="DERIV=0"):
 
 
 def run_sod(out_dir, nxl=200, hopt="DERIV=0", extra=None, smoothed=None):
-    """Run decks/sod_2d.k; L1 errors of rho, u, p against the exact solution at t = 0.2.
+    """Run decks/sod_2d.k; L1 errors of rho, u, p against the exact solution at the last
+    state (the first cycle at or past t = 0.2).
 
     L1 = mean over the particles with 0.1 < x < 0.9 of |f_i - f_exact(x_i)| (every row of
     the strip: the symmetry planes make it an infinite tube in y)."""
@@ -257,7 +258,9 @@ def run_sod(out_dir, nxl=200, hopt="DERIV=0", extra=None, smoothed=None):
         return res
     t, path = res.run.states[-1]
     res.t = t
-    if not res.run.ok or abs(t - SOD_T) > 1e-9:
+    # as in LS-DYNA the last state is the first cycle at or past ENDTIM; the exact solution
+    # is taken at that state's own time
+    if not res.run.ok or t < SOD_T:
         return res
     pts, pd = read_state(path)
     x = pts[:, 0]
