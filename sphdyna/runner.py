@@ -90,7 +90,8 @@ def run(cfg, st, out_dir, stem, log: Log, end_time=None):
     os.makedirs(out_dir, exist_ok=True)
     clear_run_files(out_dir, stem)
     series = PvdSeries(out_dir, stem)
-    glstat = GlstatCsv(os.path.join(out_dir, f"{stem}_glstat.csv"))
+    glstat = GlstatCsv(os.path.join(out_dir, f"{stem}_glstat.csv"),
+                       extra=("plastic_work",) if st.solid is not None else ())
     t_wall = _time.perf_counter()
     sim = Simulation(cfg, st)
     for part in cfg.parts:

@@ -68,11 +68,9 @@ def test_unit_test_reads_as_lsdyna_r12_printed():
 
 def test_unit_test_h0_is_lsdyna_r12s(tmp_path):
     """d3hsp (R12.2.1): 'Initial Smoothing length : PART # 101 0.2476504E+00', hmin
-    0.4953E-01, hmax 0.4953E+00: CSLH 1.3 x the largest nearest distance 0.1905. LS-DYNA
-    ran single precision (7 digits), hence the tolerance. The deck's material has strength,
-    which is not modelled yet: `check` prints h0 and then refuses with that one reason."""
+    0.4953E-01, hmax 0.4953E+00: CSLH 1.3 x the largest nearest distance 0.1905."""
     r = sphdyna("check", deck("unit_test_2d.k"), "--json")
-    assert r.returncode == 2, r.stderr
+    assert r.returncode == 0, r.stderr
     out = json.loads(r.stdout)
     (part,) = out["parts"]
     assert part["pid"] == 101 and part["particles"] == 25
@@ -81,17 +79,9 @@ def test_unit_test_h0_is_lsdyna_r12s(tmp_path):
     assert part["h0"] == pytest.approx(0.2476504, abs=3e-6)
     assert part["hmin"] * part["h0"] == pytest.approx(0.4953e-1, abs=5e-6)
     assert part["hmax"] * part["h0"] == pytest.approx(0.4953, abs=5e-5)
-    (problem,) = out["problems"]
-    assert re.match(r".*unit_test_2d\.k:\d+: \*PART field MID: part 101 uses "
-                    r"\*MAT_PLASTIC_KINEMATIC \(MID 1\)", problem), problem
-    # the same in text form: the summary on stdout, one error line on stderr
+    assert out["problems"] == []
     r = sphdyna("check", deck("unit_test_2d.k"))
-    assert r.returncode == 2 and "h0=0.24765" in r.stdout
-    assert r.stderr.count("sphdyna: error:") == 1 and "Traceback" not in r.stderr
-    # `run` refuses it at once, with the same line
-    r = sphdyna("run", deck("unit_test_2d.k"), "--out", tmp_path)
-    assert r.returncode == 2 and problem in r.stderr
-    assert not os.listdir(tmp_path)
+    assert r.returncode == 0 and "h0=0.24765" in r.stdout and "Traceback" not in r.stderr
 
 
 # ------------------------------------------------------------------ refuse once, completely
@@ -127,12 +117,12 @@ def test_check_lists_them_one_line_each_then_a_count():
 
 def test_keyword_names_as_the_deck_spells_them(tmp_path):
     text = open(deck("impact_generation.k")).read().replace("*MAT_NULL_TITLE",
-                                                            "*MAT_ELASTIC_TITLE")
-    p = tmp_path / "elastic.k"
+                                                            "*MAT_010_TITLE")
+    p = tmp_path / "hydro.k"
     p.write_text(text)
     with pytest.raises(InputErrors) as info:
         read_deck(p, for_run=True)
-    assert "uses *MAT_ELASTIC_TITLE (MID 5)" in str(info.value.problems[0])
+    assert "uses *MAT_010_TITLE (MID 5)" in str(info.value.problems[0])
 
 
 # ------------------------------------------------------------------ zeros, spills, inert cards

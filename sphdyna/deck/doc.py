@@ -206,9 +206,10 @@ a warning says what differs from LS-DYNA):
 
 {rules}
 
-A part whose material has strength (`*MAT_ELASTIC`, `*MAT_PLASTIC_KINEMATIC`,
-`*MAT_ELASTIC_PLASTIC_HYDRO`: read, not yet run), SPH sections with different SPHKERN in
-one run, and more than 62 wall planes are refused too.
+Materials: `*MAT_NULL` (with an `*EOS_*`), `*MAT_ELASTIC` and `*MAT_PLASTIC_KINEMATIC`
+are modelled (docs/theory.md, *Solids*); a part whose material is read but not modelled
+(`*MAT_ELASTIC_PLASTIC_HYDRO`) is refused, and so are SPH sections with different SPHKERN in
+one run and more than 62 wall planes.
 
 ### Keywords of public LS-DYNA SPH decks
 
@@ -460,7 +461,7 @@ SEEN = (
     "SECTION_SPH", "SECTION_SPH_TITLE", "SET_NODE_LIST", "SET_NODE_LIST_GENERATE",
     "SET_PART_LIST", "SET_PART_LIST_TITLE",
 )
-_STRENGTH = ("MAT_ELASTIC", "MAT_PLASTIC_KINEMATIC", "MAT_ELASTIC_PLASTIC_HYDRO")
+_STRENGTH = ("MAT_ELASTIC_PLASTIC_HYDRO",)
 
 
 def _status(name):

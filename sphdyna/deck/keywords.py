@@ -6,7 +6,7 @@ import numpy as np
 
 from sphdyna.model import keywords as m
 
-from .cards import A, Card, F, I, Keyword, R, Store, UNUSED
+from .cards import A, Card, I, Keyword, R, Store, UNUSED
 
 
 class FieldProblem(Exception):

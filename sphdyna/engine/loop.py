@@ -12,7 +12,7 @@ import time
 
 import numpy as np
 
-from . import boundaries, forces, grid, integrate, kernels, monitor, smoothing
+from . import boundaries, forces, grid, integrate, kernels, monitor, smoothing, solid
 from .eos import update_pressure
 from .errors import RunError
 import numba
@@ -123,6 +123,8 @@ class Simulation:
             full[:n] = a
             setattr(self, name + "_all", full)
             setattr(st, name, full[:n])
+        if st.solid is not None:
+            st.solid.with_ghosts(n, g)
         self.p_all = np.zeros(n + g)
         self.c_all = np.zeros(n + g)
         act = np.empty(n + g, dtype=bool)
@@ -165,17 +167,33 @@ class Simulation:
         t0 = time.perf_counter()
         update_pressure(n, st.eos_row, cfg.eos_kind, cfg.eos_prm, st.rho, st.rho0, st.e,
                         st.pcut, st.cfloor2, self.p_all, self.c_all)
+        sol = st.solid
+        if sol is not None:
+            solid.solid_sound_speed(n, sol.G, st.rho, self.c_all)
         self._refresh_ghosts()
         m = self.x_all.shape[0]
         if self.packed.shape[0] != m:
             self.packed = np.empty((m, forces.NPACK))
         forces.pack(m, self.x_all, self.v_all, self.mass_all, self.rho_all, self.p_all,
                     self.c_all, self.h_all, self.visc_all, self.packed)
-        forces.pair_pass(n, self.nl.start, self.nl.nbr, self.packed, cfg.dim, self.pid_all,
-                         self.active_all, bool(self.active_all.all()), cfg.supp, cfg.kern,
-                         cfg.alpha, cfg.beta, cfg.with_av, cfg.with_visc, cfg.with_energy,
-                         cfg.cross_parts, cfg.delta, st.diffuse, st.rho0, st.c0sq, self.body3,
-                         self.q_peak, self._pair_buffer(n), self.acc, self.drho, self.de, self.divv, self.nnb)
+        all_active = bool(self.active_all.all())
+        if sol is None:
+            forces.pair_pass(n, self.nl.start, self.nl.nbr, self.packed, cfg.dim, self.pid_all,
+                             self.active_all, all_active, cfg.supp, cfg.kern,
+                             cfg.alpha, cfg.beta, cfg.with_av, cfg.with_visc, cfg.with_energy,
+                             cfg.cross_parts, cfg.delta, st.diffuse, st.rho0, st.c0sq,
+                             self.body3, self.q_peak, self._pair_buffer(n), self.acc,
+                             self.drho, self.de, self.divv, self.nnb)
+        else:
+            if self.g_src.shape[0]:
+                solid.mirror_ghost_stress(n, self.g_src, self.g_R, sol.S_all)
+            solid.stress_pass(n, self.nl.start, self.nl.nbr, self.packed, sol.S_all, cfg.dim,
+                              self.pid_all, self.active_all, all_active, cfg.supp, cfg.kern,
+                              cfg.alpha, cfg.beta, cfg.with_av, cfg.with_visc,
+                              cfg.with_energy, cfg.cross_parts, cfg.delta, st.diffuse,
+                              st.rho0, st.c0sq, self.body3, self.q_peak, self.acc, self.drho,
+                              self.de, self.divv, self.nnb, sol.L)
+            solid.stress_rate(n, sol.L, sol.S, sol.G, self.active, sol.sdot, sol.eps_dot)
         self.timers["pairs"] += time.perf_counter() - t0
 
     def _pair_buffer(self, n):
@@ -215,6 +233,10 @@ class Simulation:
         integrate.predict(n, dt, st.x, st.v, self.v_half, self.acc, self.body, st.loaded,
                           self.damp, cfg.damping_scale, st.fixed, has_fixed, st.rho, self.drho,
                           st.e, self.de, cfg.with_energy, self.active)
+        sol = st.solid
+        if sol is not None:
+            solid.advance_stress(n, dt, sol.S, sol.sdot, sol.sdot_old, True, self.active)
+            sol.sdot, sol.sdot_old = sol.sdot_old, sol.sdot
         if cfg.plane_p.shape[0]:
             boundaries.enforce_planes(n, st.x, st.v, self.v_half, st.member, cfg.plane_p,
                                       cfg.plane_n, cfg.plane_fric)
@@ -245,6 +267,11 @@ class Simulation:
                           cfg.damping_scale, st.fixed, has_fixed, st.rho, self.drho,
                           self.drho_old, st.e, self.de, self.de_old, cfg.with_energy,
                           self.active)
+        if sol is not None:
+            solid.advance_stress(n, dt, sol.S, sol.sdot, sol.sdot_old, False, self.active)
+            solid.radial_return(n, sol.S, sol.back, sol.eps_p, sol.G, sol.sig0, sol.ep,
+                                sol.hard, sol.src, sol.srp, sol.eps_dot, self.active, sol.dwp)
+            sol.plastic_work += float(np.dot(sol.dwp, st.mass / st.rho))
         self._check_health()
         self.timers["update"] += time.perf_counter() - t0
 
@@ -319,10 +346,24 @@ class Simulation:
             "active": self.active.astype(np.uint8),
             # NaN where a particle has no neighbour at all
             "nearest_distance": np.where(np.isfinite(nn := self._nearest()), nn, np.nan),
+            **self._solid_point_data(),
         }
 
+    def _solid_point_data(self):
+        sol = self.st.solid
+        if sol is None:
+            return {}
+        n = self.st.n
+        stress = sol.S.copy()
+        stress[:, :3] -= self.p_all[:n, None]
+        return {"stress": stress, "von_mises": solid.von_mises(sol.S),
+                "effective_plastic_strain": sol.eps_p.copy(), "stress_rate": sol.sdot.copy()}
+
     def glstat(self):
-        return monitor.glstat_row(self.t, self.cycle, self.dt, self.st, self.nnb, self.body)
+        row = monitor.glstat_row(self.t, self.cycle, self.dt, self.st, self.nnb, self.body)
+        if self.st.solid is not None:
+            row["plastic_work"] = self.st.solid.plastic_work
+        return row
 
     def starvation(self):
         """One warning per starved part: (pid, mean, min) the first time it is seen."""

@@ -11,12 +11,13 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from sphdyna.model import (EosGruneisen, EosIdealGas, EosLinearPolynomial, EosMurnaghan,
-                           InputError)
+                           InputError, MatElastic, MatPlasticKinematic)
 from sphdyna.model.validate import keyword_name, memory_bytes
 from . import eos as eosmod
 from .boundaries import RIGID, SYMMETRY
 from .kernels import SUPPORT
 from .smoothing import H0Error, initial_h
+from .solid import SolidState
 
 
 @dataclass
@@ -120,6 +121,7 @@ class State:
     loaded: np.ndarray
     c0sq: np.ndarray
     diffuse: np.ndarray
+    solid: object = None         # solid.SolidState when a part has strength, else None
 
     # the arrays that follow a particle when the grid re-sorts them
     PER_PARTICLE = ("x", "v", "rho", "e", "mass", "h", "visc", "pid", "part", "nid", "x0",
@@ -133,6 +135,8 @@ class State:
     def permute(self, order):
         for name in self.PER_PARTICLE:
             setattr(self, name, np.ascontiguousarray(getattr(self, name)[order]))
+        if self.solid is not None:
+            self.solid.permute(order)
 
 
 # a part's largest nearest distance this many times its median one is reported: h0 is set
@@ -265,16 +269,24 @@ def build(scene, user_h=None) -> tuple[RunConfig, State]:
     diffuse_p = np.zeros(npart, dtype=bool)
     user_p = np.zeros(npart, dtype=bool)
     c_ref = 0.0
+    # solids: shear modulus, initial yield (inf: elastic), plastic modulus, BETA, SRC, SRP
+    G_p, sig0_p, ep_p = np.zeros(npart), np.full(npart, np.inf), np.zeros(npart)
+    hard_p, src_p, srp_p = np.ones(npart), np.zeros(npart), np.ones(npart)
     for k, pid in enumerate(pids):
         part = scene.parts[pid]
         sec = scene.sections[part.secid]
         mat = scene.materials[part.mid]
-        eos = scene.eos[part.eosid]
-        if part.eosid not in eos_ids:
-            kind, prm, e0, v0 = _eos_row(eos, "EOS")
-            eos_ids[part.eosid] = len(eos_rows)
+        key = ("mat", part.mid) if _is_solid(mat) else part.eosid
+        if key not in eos_ids:
+            if _is_solid(mat):
+                kind, prm, e0, v0 = _solid_eos(mat)
+            else:
+                kind, prm, e0, v0 = _eos_row(scene.eos[part.eosid], "EOS")
+            eos_ids[key] = len(eos_rows)
             eos_rows.append((kind, prm, e0, v0))
-        row = eos_ids[part.eosid]
+        if _is_solid(mat):
+            G_p[k], sig0_p[k], ep_p[k], hard_p[k], src_p[k], srp_p[k] = _solid_params(mat)
+        row = eos_ids[key]
         kind, prm, e0, v0 = eos_rows[row]
         row_p[k] = row
         kerns.add(int(sec.sphkern))
@@ -287,13 +299,17 @@ def build(scene, user_h=None) -> tuple[RunConfig, State]:
         # LINEAR_POLYNOMIAL and GRUNEISEN give E0 per unit reference volume; the engine
         # carries internal energy per unit mass
         e0_p[k] = e0 if kind == eosmod.IDEAL_GAS else e0 / mat.ro
-        pc_p[k] = mat.pc if mat.pc < 0 else -np.inf  # blank/0: no cutoff (docs/theory.md)
-        mu_p[k] = mat.mu or 0.0
+        pc = getattr(mat, "pc", -np.inf)
+        pc_p[k] = pc if pc < 0 else -np.inf  # blank/0: no cutoff (docs/theory.md)
+        mu_p[k] = getattr(mat, "mu", 0.0) or 0.0
         ck = eosmod.reference_sound_speed(kind, prm, rhoi_p[k], e0_p[k])
+        if G_p[k] > 0:
+            ck = math.sqrt(ck * ck + 4.0 * G_p[k] / (3.0 * rhoi_p[k]))  # longitudinal wave
         c_ref = max(c_ref, ck)
         c0sq_p[k] = max(ck * ck, 1e-300)
-        # density diffusion is for liquids; a gas keeps its contact discontinuities sharp
-        diffuse_p[k] = kind != eosmod.IDEAL_GAS and ck > 0
+        # density diffusion is for liquids; a gas keeps its contact discontinuities sharp,
+        # a solid its stress field
+        diffuse_p[k] = kind != eosmod.IDEAL_GAS and ck > 0 and G_p[k] == 0
     kern = kerns.pop()  # one kernel per run (model.support refuses a mix)
     supp = SUPPORT[kern]
 
@@ -412,6 +428,9 @@ def build(scene, user_h=None) -> tuple[RunConfig, State]:
         pcut=pc_p[part_index].copy(), cfloor2=np.full(n, (1e-2 * c_ref) ** 2),
         member=member, fixed=fixed, loaded=loaded, c0sq=c0sq_p[part_index].copy(),
         diffuse=diffuse_p[part_index].copy(),
+        solid=(SolidState(G_p[part_index], sig0_p[part_index], ep_p[part_index],
+                          hard_p[part_index], src_p[part_index], srp_p[part_index])
+               if np.any(G_p > 0) else None),
     )
     cfg = RunConfig(
         dim=dim, kern=kern, supp=supp, tssfac=tss, dtinit=ts.dtinit, tssfac_curve=tss_curve,
@@ -429,6 +448,32 @@ def build(scene, user_h=None) -> tuple[RunConfig, State]:
         notes=notes,
     )
     return cfg, st
+
+
+def _is_solid(mat):
+    return isinstance(mat, (MatElastic, MatPlasticKinematic))
+
+
+def _moduli(mat):
+    """(K, G) from Young's modulus E and Poisson's ratio PR."""
+    return mat.e / (3.0 * (1.0 - 2.0 * mat.pr)), mat.e / (2.0 * (1.0 + mat.pr))
+
+
+def _solid_eos(mat):
+    """p = K (rho/rho0 - 1): a linear polynomial EOS with C1 = K (no energy terms)."""
+    prm = np.zeros(eosmod.NPARAM)
+    prm[1] = _moduli(mat)[0]
+    return eosmod.LINEAR_POLYNOMIAL, prm, 0.0, 1.0
+
+
+def _solid_params(mat):
+    """(G, initial yield, plastic modulus E_p, BETA, SRC, SRP) of a solid part."""
+    _, G = _moduli(mat)
+    if isinstance(mat, MatElastic):
+        return G, np.inf, 0.0, 1.0, 0.0, 1.0
+    ep = mat.e * mat.etan / (mat.e - mat.etan) if mat.etan > 0 else 0.0
+    srp = mat.srp if mat.srp > 0 else 1.0
+    return G, mat.sigy, ep, mat.beta, mat.src if mat.srp > 0 else 0.0, srp
 
 
 def _rows_of(nid, wanted):

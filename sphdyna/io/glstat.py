@@ -10,16 +10,19 @@ COLUMNS = ["time", "cycle", "dt", "kinetic_energy", "internal_energy", "potentia
 
 
 class GlstatCsv:
-    def __init__(self, path):
+    """``extra``: columns a scene adds (plastic_work when a part has strength)."""
+
+    def __init__(self, path, extra=()):
         self.path = os.fspath(path)
+        self.columns = COLUMNS + list(extra)
         self._f = open(self.path, "w", newline="")
         self._w = csv.writer(self._f)
-        self._w.writerow(COLUMNS)
+        self._w.writerow(self.columns)
         self._f.flush()
 
     def write(self, row: dict):
         self._w.writerow([repr(row[c]) if isinstance(row[c], float) else row[c]
-                          for c in COLUMNS])
+                          for c in self.columns])
         # flushed per row so the file is complete up to the last state, also after a crash
         self._f.flush()
 

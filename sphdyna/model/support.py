@@ -22,6 +22,7 @@ from . import keywords as k
 from .errors import InputError
 
 REFUSE, WARN = "refuse", "warn"
+MODELLED_MATERIALS = (k.MatNull, k.MatElastic, k.MatPlasticKinematic)
 
 
 @dataclass(frozen=True)
@@ -80,6 +81,12 @@ RULES: tuple[Rule, ...] = (
     Rule(k.ControlTermination, "nosol", _nonzero, "NOSOL 1 (no solution) is not honoured by "
          "`sphdyna run`; use `sphdyna check` to read a deck without running it",
          action=WARN),
+    Rule(k.MatElastic, "efunc", _nonzero, "a modulus function (EFUNC) is not modelled",
+         ok="0"),
+    Rule(k.MatPlasticKinematic, "fs", _nonzero, "failure and erosion (FS) are not modelled "
+         "yet", ok="0"),
+    Rule(k.MatPlasticKinematic, "vp", _nonzero, "the viscoplastic rate form (VP 1) is not "
+         "modelled; VP 0 scales the yield stress", ok="0"),
     Rule(k.MatNull, "terod", _nonzero, "erosion (TEROD) is not modelled", ok="0"),
     Rule(k.MatNull, "cerod", _nonzero, "erosion (CEROD) is not modelled", ok="0"),
     Rule(k.EosGruneisen, "lcid", _nonzero, "energy deposition curves (LCID) are not "
@@ -138,6 +145,8 @@ INERT: tuple[Inert, ...] = (
     Inert(k.Part, ("hgid", "grav", "adpopt", "tmid"), "hourglass, brick gravity, adaptivity "
           "and thermal options: none applies to SPH particles in a mechanical run"),
     Inert(k.MatNull, ("ym", "pr"), "used by null shells and contact only"),
+    Inert(k.MatElastic, ("da", "db", "cnvt", "iterlm"), "beam damping and the EFUNC "
+          "iteration: no beams, no EFUNC"),
     Inert(k.LoadBody, ("lciddr",), "dynamic-relaxation curve: no relaxation phase is run"),
     Inert(k.LoadBody, ("xc", "yc", "zc"), "centre of the angular body loads, not of X/Y/Z"),
     Inert(k.DampingGlobal, ("srx", "sry", "srz"), "rotational damping: particles do not "
@@ -203,12 +212,12 @@ def _scene_rules(scene):
     out = []
     for pid, part in sorted(scene.parts.items()):
         mat = scene.materials.get(part.mid)
-        if mat is not None and not isinstance(mat, k.MatNull):
+        if mat is not None and not isinstance(mat, MODELLED_MATERIALS):
             from .validate import keyword_name
             out.append(_problem(part, "mid", f"part {pid} uses *{keyword_name(mat)} (MID "
-                                f"{part.mid}): materials with strength are read but not "
-                                "modelled yet; the engine runs fluids (*MAT_NULL with an "
-                                "*EOS_*)"))
+                                f"{part.mid}): read, but not modelled yet; the engine runs "
+                                "*MAT_NULL with an *EOS_*, *MAT_ELASTIC and "
+                                "*MAT_PLASTIC_KINEMATIC"))
     kerns = {}
     for part in scene.parts.values():
         sec = scene.sections.get(part.secid)

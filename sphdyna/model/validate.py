@@ -142,6 +142,23 @@ class _Checker:
         for mat in self.s.materials.values():
             if not mat.ro > 0:
                 raise _fail(mat, "ro", f"density RO {mat.ro} must be > 0")
+            if isinstance(mat, (k.MatElastic, k.MatPlasticKinematic)):
+                if not mat.e > 0:
+                    raise _fail(mat, "e", f"Young's modulus E {mat.e:g} must be > 0")
+                if not -1.0 < mat.pr < 0.5:
+                    raise _fail(mat, "pr", f"Poisson's ratio PR {mat.pr:g} must lie in "
+                                "(-1, 0.5)")
+            if isinstance(mat, k.MatPlasticKinematic):
+                if not mat.sigy > 0:
+                    raise _fail(mat, "sigy", f"yield stress SIGY {mat.sigy:g} must be > 0")
+                if not 0 <= mat.etan < mat.e:
+                    raise _fail(mat, "etan", f"tangent modulus ETAN {mat.etan:g} must lie "
+                                "in [0, E)")
+                if not 0 <= mat.beta <= 1:
+                    raise _fail(mat, "beta", f"BETA {mat.beta:g} must lie in [0, 1]")
+                if mat.src < 0 or mat.srp < 0:
+                    raise _fail(mat, "src" if mat.src < 0 else "srp", "SRC and SRP must be "
+                                ">= 0")
         for eos in self.s.eos.values():
             if hasattr(eos, "v0") and not eos.v0 > 0:
                 raise _fail(eos, "v0", f"V0 {eos.v0} must be > 0")

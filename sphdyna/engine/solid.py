@@ -1,0 +1,324 @@
+"""Solids: the stress pass, the Jaumann stress rate and the radial return.
+
+Chosen once at set-up: a scene with a part of strength (*MAT_ELASTIC, *MAT_PLASTIC_KINEMATIC)
+runs ``stress_pass`` instead of ``forces.pair_pass``; a fluid scene never calls into this
+module, so its step is what it was.
+
+The equations (docs/theory.md, *Solids*):
+* momentum with the full stress sigma = -p I + S (Libersky & Petschek 1991; Gray, Monaghan
+  & Swift 2001, eq. 3): dv_i/dt = sum_j m_j (sigma_i/rho_i^2 + sigma_j/rho_j^2 - Pi_ij I)
+  . grad_i W_ij, with Monaghan's artificial viscosity Pi_ij as for fluids;
+* the velocity gradient L_i = sum_j V_j (v_j - v_i) (x) grad_i W_ij;
+* the deviatoric stress by the Jaumann rate (Gray et al. 2001, eq. 6):
+  dS/dt = 2 G (eps' ) + Omega S - S Omega, eps' the deviatoric strain rate, Omega the spin;
+* the pressure from K (rho/rho0 - 1) (*MAT_ELASTIC, *MAT_PLASTIC_KINEMATIC) and the sound
+  speed c^2 = (K + 4G/3)/rho, the longitudinal wave speed, in the time step and viscosity;
+* plasticity (*MAT_PLASTIC_KINEMATIC, LS-DYNA's manual): von Mises yield
+  sigma_y = (SIGY + BETA E_p eps_p) (1 + (eps_dot/SRC)^(1/SRP)), E_p = E ETAN/(E - ETAN),
+  kinematic hardening of the back stress by (1 - BETA) (2/3) E_p, radial return
+  (Wilkins 1964; Simo & Hughes 1998, box 3.2) with d eps_p = f / (3 G + E_p).
+
+Stress is stored in Voigt order xx, yy, zz, xy, yz, zx; a 2D (plane strain) scene keeps zz.
+"""
+import numpy as np
+from numba import njit, prange
+
+from .forces import PC, PH, PPR, PRHO, PV, PVISC, PVOL, PX
+from .kernels import dwdr_over_r, dwdr_over_r_cubic_ih
+
+# Voigt index of tensor component (a, b)
+_V = ((0, 3, 5), (3, 1, 4), (5, 4, 2))
+
+
+@njit(cache=True, parallel=True, fastmath=True)
+def stress_pass(n, start, nbr, P, S, dim, pid, active, all_active, supp, kern, alpha, beta,
+                with_av, with_visc, with_energy, cross_parts, delta, diffuse, rho0, c0sq, body,
+                qpk, acc, drho, de, divv, nnb, L):
+    """Every real row i gathers over all its neighbours (fluid rows have S = 0, so a mixed
+    scene is one pass). P: the packed state (forces.pack); S: deviatoric stress of all rows,
+    ghosts mirrored. Writes acc, drho, de, divv, nnb and L[i] = grad v (row-major 3 x 3)."""
+    for i in prange(n):
+        ax = 0.0
+        ay = 0.0
+        az = 0.0
+        dr = 0.0
+        dd = 0.0
+        dei = 0.0
+        cnt = 0
+        l00 = l01 = l02 = l10 = l11 = l12 = l20 = l21 = l22 = 0.0
+        if all_active or active[i]:
+            xi = P[i, PX]
+            yi = P[i, PX + 1]
+            zi = P[i, PX + 2]
+            vxi = P[i, PV]
+            vyi = P[i, PV + 1]
+            vzi = P[i, PV + 2]
+            rhoi = P[i, PRHO]
+            pri = P[i, PPR]
+            hi_ = P[i, PH]
+            ci = P[i, PC]
+            visci = P[i, PVISC]
+            ir2 = 1.0 / (rhoi * rhoi)
+            sxx = S[i, 0] * ir2
+            syy = S[i, 1] * ir2
+            szz = S[i, 2] * ir2
+            sxy = S[i, 3] * ir2
+            syz = S[i, 4] * ir2
+            szx = S[i, 5] * ir2
+            difi = diffuse[i]
+            hydi = rho0[i] / c0sq[i] if difi else 0.0
+            for k in range(start[i], start[i + 1]):
+                j = nbr[k]
+                if j == i:
+                    continue
+                if not all_active and not active[j]:
+                    continue
+                if not cross_parts and pid[j] != pid[i]:
+                    continue
+                real = j < n
+                rx = xi - P[j, PX]
+                ry = yi - P[j, PX + 1]
+                rz = zi - P[j, PX + 2]
+                r2 = rx * rx + ry * ry + rz * rz
+                hij = 0.5 * (hi_ + P[j, PH])
+                rs = supp * hij
+                if r2 >= rs * rs or r2 == 0.0:
+                    continue
+                r = np.sqrt(r2)
+                if not real and r < qpk * hij:
+                    rp = qpk * hij  # a wall ghost pushes with the gradient's peak (forces.py)
+                    fr = dwdr_over_r(rp, hij, dim, kern) * rp / r
+                elif kern == 0:
+                    fr = dwdr_over_r_cubic_ih(r, 1.0 / hij, dim)
+                else:
+                    fr = dwdr_over_r(r, hij, dim, kern)
+                gx = fr * rx
+                gy = fr * ry
+                gz = fr * rz
+                vx = vxi - P[j, PV]
+                vy = vyi - P[j, PV + 1]
+                vz = vzi - P[j, PV + 2]
+                vdotg = vx * gx + vy * gy + vz * gz
+                vj = P[j, PVOL]
+                rhoj = P[j, PRHO]
+                mj = vj * rhoj
+                inv = 1.0 / (r2 + 0.01 * hij * hij)
+                dr += vj * vdotg
+                # grad v: v_j - v_i = -(vx, vy, vz)
+                l00 -= vj * vx * gx
+                l01 -= vj * vx * gy
+                l02 -= vj * vx * gz
+                l10 -= vj * vy * gx
+                l11 -= vj * vy * gy
+                l12 -= vj * vy * gz
+                l20 -= vj * vz * gx
+                l21 -= vj * vz * gy
+                l22 -= vj * vz * gz
+                fp = pri + P[j, PPR]
+                if with_av:
+                    vr = vx * rx + vy * ry + vz * rz
+                    if vr < 0.0:
+                        muij = hij * vr * inv
+                        fp += (-alpha * 0.5 * (ci + P[j, PC]) * muij + beta * muij * muij) \
+                            * 2.0 / (rhoi + rhoj)
+                jr2 = 1.0 / (rhoj * rhoj)
+                txx = sxx + S[j, 0] * jr2
+                tyy = syy + S[j, 1] * jr2
+                tzz = szz + S[j, 2] * jr2
+                txy = sxy + S[j, 3] * jr2
+                tyz = syz + S[j, 4] * jr2
+                tzx = szx + S[j, 5] * jr2
+                fx = txx * gx + txy * gy + tzx * gz
+                fy = txy * gx + tyy * gy + tyz * gz
+                fz = tzx * gx + tyz * gy + tzz * gz
+                ax += mj * (fx - fp * gx)
+                ay += mj * (fy - fp * gy)
+                az += mj * (fz - fp * gz)
+                if with_energy:
+                    # the pairwise form that mirrors the momentum term, so that kinetic plus
+                    # internal energy is conserved pair by pair (Libersky & Petschek 1991)
+                    dei += 0.5 * mj * (fp * vdotg - (vx * fx + vy * fy + vz * fz))
+                if with_visc:
+                    fv = (visci + P[j, PVISC]) * (rx * gx + ry * gy + rz * gz) * inv \
+                        / (rhoi * rhoj)
+                    ax += mj * fv * vx
+                    ay += mj * fv * vy
+                    az += mj * fv * vz
+                    if with_energy:
+                        dei -= 0.5 * mj * fv * (vx * vx + vy * vy + vz * vz)
+                cnt += 1
+                if real and difi and diffuse[j]:
+                    # delta-SPH density diffusion between fluid rows (forces.pair_pass)
+                    bx = body[0] * rx + body[1] * ry + (body[2] * rz if dim == 3 else 0.0)
+                    cc = (rx * gx + ry * gy + rz * gz) * inv * hij * 0.5 * (ci + P[j, PC])
+                    dd += vj * ((rhoj - rhoi) + hydi * bx) * cc
+        acc[i, 0] = ax
+        acc[i, 1] = ay
+        if dim == 3:
+            acc[i, 2] = az
+        drho[i] = P[i, PRHO] * dr - 2.0 * delta * dd
+        divv[i] = -dr
+        de[i] = dei
+        nnb[i] = cnt
+        L[i, 0] = l00
+        L[i, 1] = l01
+        L[i, 2] = l02
+        L[i, 3] = l10
+        L[i, 4] = l11
+        L[i, 5] = l12
+        L[i, 6] = l20
+        L[i, 7] = l21
+        L[i, 8] = l22
+
+
+@njit(cache=True, parallel=True)
+def stress_rate(n, L, S, G, active, sdot, eps_dot):
+    """Jaumann rate of S; eps_dot[i] is the von Mises strain rate sqrt(2/3 eps' : eps')
+    (Cowper-Symonds). The deviatoric work enters the energy in ``stress_pass``."""
+    for i in prange(n):
+        if G[i] <= 0.0 or not active[i]:
+            for a in range(6):
+                sdot[i, a] = 0.0
+            eps_dot[i] = 0.0
+            continue
+        d = np.empty((3, 3))
+        w = np.empty((3, 3))
+        s = np.empty((3, 3))
+        for a in range(3):
+            for b in range(3):
+                lab = L[i, 3 * a + b]
+                lba = L[i, 3 * b + a]
+                d[a, b] = 0.5 * (lab + lba)
+                w[a, b] = 0.5 * (lab - lba)
+                s[a, b] = S[i, _V[a][b]]
+        tr = (d[0, 0] + d[1, 1] + d[2, 2]) / 3.0
+        e2 = 0.0
+        for a in range(3):
+            for b in range(a, 3):
+                dev = d[a, b] - (tr if a == b else 0.0)
+                rot = 0.0
+                for c in range(3):
+                    rot += w[a, c] * s[c, b] - s[a, c] * w[c, b]
+                sdot[i, _V[a][b]] = 2.0 * G[i] * dev + rot
+        for a in range(3):
+            for b in range(3):
+                dev = d[a, b] - (tr if a == b else 0.0)
+                e2 += dev * dev
+        eps_dot[i] = np.sqrt(2.0 / 3.0 * e2)
+
+
+@njit(cache=True, parallel=True)
+def advance_stress(n, dt, S, sdot_new, sdot_old, first, active):
+    """The leapfrog of rho and e for S: a full step with the old rate (``first``), then the
+    half-step correction with the new one."""
+    for i in prange(n):
+        if not active[i]:
+            continue
+        for a in range(6):
+            if first:
+                S[i, a] += dt * sdot_new[i, a]
+            else:
+                S[i, a] += 0.5 * dt * (sdot_new[i, a] - sdot_old[i, a])
+
+
+@njit(cache=True, parallel=True)
+def radial_return(n, S, back, eps_p, G, sig0, ep, hard, src, srp, eps_dot, active, dwp):
+    """Return S to the yield surface (von Mises, linear mixed hardening, Cowper-Symonds).
+    dwp[i] gets the plastic work per unit volume of this step, sigma_y d eps_p."""
+    for i in prange(n):
+        dwp[i] = 0.0
+        if not active[i] or G[i] <= 0.0 or not np.isfinite(sig0[i]):
+            continue
+        xi = np.empty(6)
+        q2 = 0.0
+        for a in range(6):
+            xi[a] = S[i, a] - back[i, a]
+            q2 += xi[a] * xi[a] * (1.0 if a < 3 else 2.0)
+        q = np.sqrt(1.5 * q2)
+        sy = sig0[i] + hard[i] * ep[i] * eps_p[i]
+        if src[i] > 0.0 and eps_dot[i] > 0.0:
+            sy *= 1.0 + (eps_dot[i] / src[i]) ** (1.0 / srp[i])
+        f = q - sy
+        if f <= 0.0:
+            continue
+        dl = f / (3.0 * G[i] + ep[i])
+        # n = 3/2 xi / q: S loses 2 G dl n, the back stress gains (1 - hard) 2/3 E_p dl n
+        k = 1.5 * dl / q
+        kin = (1.0 - hard[i]) * 2.0 / 3.0 * ep[i]
+        for a in range(6):
+            na = k * xi[a]
+            S[i, a] -= 2.0 * G[i] * na
+            back[i, a] += kin * na
+        eps_p[i] += dl
+        # the stress rises from sy to sy + E_p dl along the increment
+        dwp[i] = (sy + 0.5 * ep[i] * dl) * dl
+
+
+@njit(cache=True, parallel=True)
+def solid_sound_speed(n, G, rho, c):
+    """c^2 = c_eos^2 + 4 G / (3 rho): the longitudinal wave speed of an elastic solid."""
+    for i in prange(n):
+        if G[i] > 0.0:
+            c[i] = np.sqrt(c[i] * c[i] + 4.0 * G[i] / (3.0 * rho[i]))
+
+
+@njit(cache=True, parallel=True)
+def mirror_ghost_stress(n, src, R, S):
+    """S of a mirror ghost = R S R^T of its source (R the reflection, 2x2 in 2D)."""
+    dim = R.shape[1]
+    for g in prange(src.shape[0]):
+        s = src[g]
+        T = np.zeros((3, 3))
+        for a in range(3):
+            for b in range(3):
+                T[a, b] = S[s, _V[a][b]]
+        M = np.eye(3)
+        for a in range(dim):
+            for b in range(dim):
+                M[a, b] = R[g, a, b]
+        for a in range(3):
+            for b in range(a, 3):
+                v = 0.0
+                for c in range(3):
+                    for d in range(3):
+                        v += M[a, c] * T[c, d] * M[b, d]
+                S[n + g, _V[a][b]] = v
+
+
+def von_mises(S):
+    """sqrt(3/2 S:S) of Voigt rows."""
+    q2 = np.sum(S[:, :3] ** 2, axis=1) + 2.0 * np.sum(S[:, 3:] ** 2, axis=1)
+    return np.sqrt(1.5 * q2)
+
+
+class SolidState:
+    """Per-particle solid arrays (rows follow the particles when the grid re-sorts)."""
+
+    PER_PARTICLE = ("S", "back", "eps_p", "G", "sig0", "ep", "hard", "src", "srp", "sdot",
+                    "sdot_old")
+
+    def __init__(self, G, sig0, ep, hard, src, srp):
+        n = G.shape[0]
+        self.G, self.sig0, self.ep, self.hard = G, sig0, ep, hard
+        self.src, self.srp = src, srp
+        self.S = np.zeros((n, 6))
+        self.back = np.zeros((n, 6))
+        self.eps_p = np.zeros(n)
+        self.sdot = np.zeros((n, 6))
+        self.sdot_old = np.zeros((n, 6))
+        self.L = np.zeros((n, 9))
+        self.eps_dot = np.zeros(n)
+        self.dwp = np.zeros(n)
+        self.plastic_work = 0.0
+        self.S_all = self.S
+
+    def permute(self, order):
+        for name in self.PER_PARTICLE:
+            setattr(self, name, np.ascontiguousarray(getattr(self, name)[order]))
+
+    def with_ghosts(self, n, g):
+        """S in rows 0..n-1 of an array that also holds the ghosts' mirrored stress."""
+        full = np.empty((n + g, 6))
+        full[:n] = self.S
+        self.S_all = full
+        self.S = full[:n]

@@ -1,0 +1,259 @@
+"""Solids (*MAT_ELASTIC, *MAT_PLASTIC_KINEMATIC): the kernels against closed forms, the wave
+speed against elasticity, energy, and LS-DYNA's own 2D SPH unit test run unchanged."""
+import csv
+import os
+import subprocess
+import sys
+
+import meshio
+import numpy as np
+import pytest
+
+from deckgen import f10
+from sphdyna.engine import solid
+
+HERE = os.path.dirname(__file__)
+DECKS = os.path.join(HERE, "decks")
+
+_V = ((0, 3, 5), (3, 1, 4), (5, 4, 2))
+
+
+def to_tensor(v):
+    return np.array([[v[_V[a][b]] for b in range(3)] for a in range(3)])
+
+
+def sphdyna(*args):
+    env = dict(os.environ)
+    env.pop("SPHDYNA_DEBUG", None)
+    return subprocess.run([sys.executable, "-m", "sphdyna", *map(str, args)],
+                          capture_output=True, text=True, env=env, timeout=900)
+
+
+def read_pvd(path):
+    import xml.etree.ElementTree as ET
+    root = ET.parse(path).getroot()
+    return [(float(d.get("timestep")), os.path.join(os.path.dirname(path), d.get("file")))
+            for d in root.iter("DataSet")]
+
+
+# ------------------------------------------------------------------ kernels vs closed forms
+
+def test_jaumann_rate_against_numpy():
+    rng = np.random.default_rng(3)
+    n = 50
+    L = rng.normal(size=(n, 9))
+    S = rng.normal(size=(n, 6))
+    G = np.full(n, 2.5)
+    sdot = np.zeros((n, 6))
+    eps = np.zeros(n)
+    solid.stress_rate(n, L, S, G, np.ones(n, bool), sdot, eps)
+    for i in range(n):
+        Lm = L[i].reshape(3, 3)
+        D = 0.5 * (Lm + Lm.T)
+        W = 0.5 * (Lm - Lm.T)
+        Dd = D - np.trace(D) / 3 * np.eye(3)
+        Sm = to_tensor(S[i])
+        want = 2 * G[i] * Dd + W @ Sm - Sm @ W
+        assert np.allclose(to_tensor(sdot[i]), want, atol=1e-12)
+        assert eps[i] == pytest.approx(np.sqrt(2 / 3 * np.sum(Dd * Dd)), rel=1e-12)
+
+
+def test_a_rigid_spin_only_rotates_the_stress():
+    """v = omega z x r: D = 0, so S(t) = R(t) S0 R(t)^T exactly; integrate the rate."""
+    w = 3.0
+    L = np.zeros((1, 9))
+    L[0, 1], L[0, 3] = -w, w          # dvx/dy = -w, dvy/dx = w
+    S = np.array([[1.0, -0.5, -0.5, 0.3, 0.0, 0.0]])
+    S0 = to_tensor(S[0])
+    sdot, dt, t = np.zeros((1, 6)), 1e-4, 0.0
+    for _ in range(2000):       # midpoint steps of the linear ODE
+        solid.stress_rate(1, L, S, np.array([1.0]), np.ones(1, bool), sdot, np.zeros(1))
+        half = S + 0.5 * dt * sdot
+        solid.stress_rate(1, L, half, np.array([1.0]), np.ones(1, bool), sdot, np.zeros(1))
+        S = S + dt * sdot
+        t += dt
+    c, s = np.cos(w * t), np.sin(w * t)
+    R = np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]])
+    assert np.allclose(to_tensor(S[0]), R @ S0 @ R.T, atol=1e-6)
+
+
+@pytest.mark.parametrize("beta", [1.0, 0.0, 0.4])
+def test_radial_return_against_closed_form(beta):
+    """Linear mixed hardening: d eps_p = (q - sigma_y) / (3 G + E_p); the returned S - alpha
+    is the trial one scaled onto the new surface, alpha gains (1 - beta) 2/3 E_p d eps_p n."""
+    rng = np.random.default_rng(7)
+    n = 40
+    S = rng.normal(scale=300.0, size=(n, 6))
+    S[:, :3] -= S[:, :3].mean(axis=1, keepdims=True)   # deviatoric
+    back = np.zeros((n, 6))
+    eps_p = np.zeros(n)
+    G, sig0, ep = np.full(n, 80.0e3), np.full(n, 250.0), np.full(n, 2.0e3)
+    hard = np.full(n, beta)
+    S0 = S.copy()
+    dwp = np.zeros(n)
+    solid.radial_return(n, S, back, eps_p, G, sig0, ep, hard, np.zeros(n), np.ones(n),
+                        np.zeros(n), np.ones(n, bool), dwp)
+    q0 = solid.von_mises(S0)
+    for i in range(n):
+        if q0[i] <= 250.0:
+            assert np.array_equal(S[i], S0[i]) and eps_p[i] == 0
+            continue
+        dl = (q0[i] - 250.0) / (3 * 80.0e3 + 2.0e3)
+        assert eps_p[i] == pytest.approx(dl, rel=1e-12)
+        xi = S[i] - back[i]
+        q = solid.von_mises(xi[None])[0]
+        assert q == pytest.approx(250.0 + beta * 2.0e3 * dl, rel=1e-10)   # on the surface
+        assert np.allclose(xi / q, S0[i] / q0[i], rtol=1e-10)             # radial
+        nrm = 1.5 * S0[i] / q0[i]
+        assert np.allclose(back[i], (1 - beta) * 2 / 3 * 2.0e3 * dl * nrm, rtol=1e-10,
+                           atol=1e-12)
+    assert (q0 > 250.0).sum() > 10
+
+
+def test_cowper_symonds_raises_the_yield():
+    S = np.array([[400.0, -200.0, -200.0, 0, 0, 0]])
+    out = []
+    for rate in (0.0, 40.0):
+        s, e = S.copy(), np.zeros(1)
+        solid.radial_return(1, s, np.zeros((1, 6)), e, np.array([1.0e5]), np.array([250.0]),
+                            np.array([0.0]), np.array([1.0]), np.array([40.0]),
+                            np.array([5.0]), np.array([rate]), np.ones(1, bool), np.zeros(1))
+        out.append(solid.von_mises(s)[0])
+    # eps_dot = SRC: factor 1 + 1^(1/5) = 2
+    assert out[0] == pytest.approx(250.0) and out[1] == pytest.approx(500.0)
+
+
+# ------------------------------------------------------------------ a bar: wave speed, energy
+
+E, NU, RO = 200.0e9, 0.3, 7850.0
+C_L = np.sqrt(E * (1 - NU) / ((1 + NU) * (1 - 2 * NU)) / RO)   # 5856 m/s, uniaxial strain
+
+
+def bar_deck(tmp_path, nx=240, ny=4, dx=0.005, v0=1.0, end=1.2e-4, dt_out=2.0e-5):
+    """A steel strip 1.2 m long, ny particles high between symmetry planes (uniaxial
+    strain); its left 0.1 m moves at v0 into the rest at t = 0."""
+    H = ny * dx
+    lines = ["*KEYWORD", "*CONTROL_TERMINATION", f10(end), "*CONTROL_SPH",
+             f10(1, None, None, 2), "*DATABASE_BINARY_D3PLOT", f10(dt_out),
+             "*DATABASE_GLSTAT", f10(dt_out / 4), "*PART", "bar", f10(1, 1, 1),
+             "*SECTION_SPH", f10(1, 1.2), "*MAT_ELASTIC", f10(1, RO, E, NU),
+             "*DEFINE_SPH_MESH_BOX", f10(0.0, 0.0, 0.0, nx * dx, H, 1.0), f10(1, nx, ny, 1),
+             "*DEFINE_BOX", f10(1, -1.0, 0.1, -1.0, 1.0, -1.0, 1.0),
+             "*INITIAL_VELOCITY", f10(0, 0, 1), f10(v0),
+             "*BOUNDARY_SPH_SYMMETRY_PLANE", f10(0.0, 0.0, 0.0, 0.0, 1.0, 0.0),
+             f10(0.0, H, 0.0, 0.0, H - 1.0, 0.0), "*END"]
+    p = tmp_path / "bar.k"
+    p.write_text("\n".join(lines) + "\n")
+    return p
+
+
+def front(points, vx, v0):
+    """x where the right-going front is half way up: the moving and the resting part have the
+    same impedance, so the bar behind the front moves at v0/2; the front is where v0/4."""
+    order = np.argsort(points[:, 0])
+    x, v = points[order, 0], vx[order]
+    # one value per column of particles
+    xs = np.unique(np.round(x, 9))
+    vc = np.array([v[np.isclose(x, c)].mean() for c in xs])
+    k = np.flatnonzero(vc >= 0.25 * v0)[-1]
+    # linear interpolation between the last column above and the first below v0/4
+    return xs[k] + (xs[k + 1] - xs[k]) * (vc[k] - 0.25 * v0) / (vc[k] - vc[k + 1])
+
+
+@pytest.fixture(scope="module")
+def bar_run(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("bar")
+    r = sphdyna("run", bar_deck(tmp), "--out", tmp / "o")
+    assert r.returncode == 0, r.stderr
+    return tmp / "o"
+
+
+def test_elastic_wave_speed(bar_run):
+    """The front travels at c = sqrt((K + 4G/3)/rho) to within 2 %: its speed between the
+    states at 4e-5 s and 1e-4 s (the start-up offset cancels)."""
+    states = read_pvd(bar_run / "bar.pvd")
+    pos = {}
+    for t, f in states:
+        m = meshio.read(f)
+        pos[t] = front(m.points, m.point_data["velocity"][:, 0], 1.0)
+    ts = sorted(pos)
+    t1 = min(ts, key=lambda t: abs(t - 4e-5))
+    t2 = min(ts, key=lambda t: abs(t - 1e-4))
+    speed = (pos[t2] - pos[t1]) / (t2 - t1)
+    assert speed == pytest.approx(C_L, rel=0.02), (speed, C_L)
+
+
+def test_elastic_energy_is_conserved(tmp_path):
+    """The same free bar vibrating in its first mode, v = v0 cos(pi x / L) at t = 0: over a
+    quarter period the kinetic energy goes into strain energy (internal) and the total
+    stays within 1e-3 of the initial one."""
+    nx, ny, dx = 120, 4, 0.01
+    L = nx * dx
+    nid, lines = 0, []
+    vel = []
+    for j in range(ny):
+        for i in range(nx):
+            nid += 1
+            x, y = (i + 0.5) * dx, (j + 0.5) * dx
+            lines.append(f"{nid:>8d}{x:>16.8e}{y:>16.8e}")
+            vel.append(f10(nid, float(np.cos(np.pi * x / L))))
+    quarter = 0.25 * 2 * L / C_L
+    deck = ["*KEYWORD", "*CONTROL_TERMINATION", f10(quarter), "*CONTROL_SPH",
+            f10(1, None, None, 2), "*DATABASE_BINARY_D3PLOT", f10(quarter / 4),
+            "*DATABASE_GLSTAT", f10(quarter / 20), "*PART", "bar", f10(1, 1, 1),
+            "*SECTION_SPH", f10(1, 1.2), "*MAT_ELASTIC", f10(1, RO, E, NU),
+            "*BOUNDARY_SPH_SYMMETRY_PLANE", f10(0.0, 0.0, 0.0, 0.0, 1.0, 0.0),
+            f10(0.0, ny * dx, 0.0, 0.0, ny * dx - 1.0, 0.0), "*NODE", *lines,
+            "*ELEMENT_SPH", *(f"{k:>8d}{1:>8d}{RO * dx * dx:>16.8e}" for k in range(1, nid + 1)),
+            "*INITIAL_VELOCITY_NODE", *vel, "*END"]
+    p = tmp_path / "mode.k"
+    p.write_text("\n".join(deck) + "\n")
+    r = sphdyna("run", p, "--out", tmp_path / "o")
+    assert r.returncode == 0, r.stderr
+    rows = list(csv.DictReader(open(tmp_path / "o" / "mode_glstat.csv")))
+    te = np.array([float(r["total_energy"]) for r in rows])
+    ke = np.array([float(r["kinetic_energy"]) for r in rows])
+    assert ke[-1] < 0.2 * ke[0]   # a quarter period: the energy is in the stress field
+    assert np.max(np.abs(te - te[0])) < 1e-3 * te[0], (te - te[0]) / te[0]
+    assert all(float(r["plastic_work"]) == 0.0 for r in rows)
+
+
+def test_stress_fields_in_the_states(bar_run):
+    # at t = 4e-5 the pulse (0.2 m long: the moving 0.1 m and its release from the free end
+    # at x = 0) lies between x = 0.135 and 0.334
+    t, state = min(read_pvd(bar_run / "bar.pvd"), key=lambda s: abs(s[0] - 4e-5))
+    m = meshio.read(state)
+    for name, width in (("stress", 6), ("stress_rate", 6)):
+        assert m.point_data[name].shape == (m.points.shape[0], width)
+    s = m.point_data["stress"]
+    # behind the front the bar moves at v0/2 in uniaxial compression: sigma_xx = -rho c v0/2
+    behind = (m.points[:, 0] > 0.17) & (m.points[:, 0] < 0.3)
+    assert np.median(s[behind, 0]) == pytest.approx(-RO * C_L * 0.5, rel=0.05)
+    assert np.allclose(m.point_data["effective_plastic_strain"], 0.0)
+    vm = m.point_data["von_mises"]
+    assert np.all(vm >= 0) and np.isfinite(vm).all()
+
+
+# ------------------------------------------------------------------ LS-DYNA's 2D SPH unit test
+
+def test_lsdyna_unit_test_runs_unchanged(tmp_path):
+    """tests/decks/unit_test_2d.k (LS-DYNA's 2D SPH unit test: 25 aluminium particles,
+    *MAT_PLASTIC_KINEMATIC, 50 into a rigid wall) runs as written. The plate comes to rest
+    on the wall, most of its kinetic energy turned into plastic work; no particle passes
+    the wall; the total energy is kept to 1e-3."""
+    r = sphdyna("run", os.path.join(DECKS, "unit_test_2d.k"), "--out", tmp_path)
+    assert r.returncode == 0, r.stderr
+    rows = list(csv.DictReader(open(tmp_path / "unit_test_2d_glstat.csv")))
+    ke0 = float(rows[0]["kinetic_energy"])
+    assert ke0 == pytest.approx(0.5 * 25 * 1.092740e-4 * 50.0 ** 2, rel=1e-5)
+    te = np.array([float(r["total_energy"]) for r in rows])
+    assert np.max(np.abs(te - te[0])) < 1e-3 * te[0]
+    wp = float(rows[-1]["plastic_work"])
+    assert 0.5 * ke0 < wp < ke0
+    states = read_pvd(tmp_path / "unit_test_2d.pvd")
+    for _, f in states:
+        assert meshio.read(f).points[:, 0].min() > 0.0
+    last = meshio.read(states[-1][1])
+    rebound = float(np.mean(last.point_data["velocity"][:, 0]))
+    assert abs(rebound) < 0.05 * 50.0        # a plastic impact: it hardly bounces back
+    assert last.point_data["effective_plastic_strain"].max() > 0.01
