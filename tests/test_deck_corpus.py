@@ -91,8 +91,7 @@ def test_every_unmodelled_keyword_and_field_at_once():
         read_deck(deck("bird_plate.k"), for_run=True)
     got = {(p.line, p.keyword, p.field) for p in info.value.problems}
     want = {
-        (35, "SECTION_SHELL", None), (38, "MAT_PIECEWISE_LINEAR_PLASTICITY", None),
-        (40, "PART_INERTIA", None), (46, "SECTION_SHELL", None), (49, "MAT_RIGID", None),
+        (35, "SECTION_SHELL", None), (40, "PART_INERTIA", None), (46, "SECTION_SHELL", None), (49, "MAT_RIGID", None),
         (58, "ELEMENT_SHELL", None), (60, "CONSTRAINED_EXTRA_NODES_NODE", None),
         (62, "BOUNDARY_PRESCRIBED_MOTION_RIGID", None),
         (71, "CONTACT_AUTOMATIC_NODES_TO_SURFACE_ID", None),
@@ -102,27 +101,31 @@ def test_every_unmodelled_keyword_and_field_at_once():
     }
     assert got == want
     # the parts naming the shell sections and the rigid material are not reported as
-    # dangling references on top: only what is not modelled is listed
+    # dangling references on top, and the plate's *MAT_PIECEWISE_LINEAR_PLASTICITY (modelled
+    # for SPH parts) is not listed: only what is not modelled is
 
 
 def test_check_lists_them_one_line_each_then_a_count():
     r = sphdyna("check", deck("bird_plate.k"))
     assert r.returncode == 2
     errors = [ln for ln in r.stderr.splitlines() if ln.startswith("sphdyna: error:")]
-    assert len(errors) == 14 and "13 things" in errors[-1]
+    assert len(errors) == 13 and "12 things" in errors[-1]
     assert any("bird_plate.k:12: *CONTROL_SPH field FORM: FORM 1 is not modelled" in e
                for e in errors)
     assert "h0=0.024" in r.stdout  # what could be read is still summarised
 
 
 def test_keyword_names_as_the_deck_spells_them(tmp_path):
-    text = open(deck("impact_generation.k")).read().replace("*MAT_NULL_TITLE",
-                                                            "*MAT_010_TITLE")
-    p = tmp_path / "hydro.k"
+    text = open(deck("impact_generation.k")).read().replace(
+        "*MAT_NULL_TITLE\nwater\n$#     mid        ro        pc        mu\n"
+        "         5    1000.0       0.0       0.0",
+        "*MAT_003_TITLE\nsteel\n         5    7850.0    2.0E11       0.3    2.0E08    3.0E11")
+    p = tmp_path / "alias.k"
     p.write_text(text)
-    with pytest.raises(InputErrors) as info:
+    with pytest.raises(InputError) as info:
         read_deck(p, for_run=True)
-    assert "uses *MAT_010_TITLE (MID 5)" in str(info.value.problems[0])
+    assert "*MAT_003_TITLE field ETAN: tangent modulus ETAN 3e+11 must lie in [0, E)" in \
+        str(info.value)
 
 
 # ------------------------------------------------------------------ zeros, spills, inert cards

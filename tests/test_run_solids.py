@@ -77,37 +77,74 @@ def test_a_rigid_spin_only_rotates_the_stress():
     assert np.allclose(to_tensor(S[0]), R @ S0 @ R.T, atol=1e-6)
 
 
+def rr(S, back, eps_p, G, xs, ys, kin, src=0.0, srp=1.0, rate=0.0):
+    """solid.radial_return with one hardening table shared by every row."""
+    n = S.shape[0]
+    dwp = np.zeros(n)
+    solid.radial_return(n, S, back, eps_p, np.full(n, G), np.zeros(n, np.int64),
+                        np.full(n, len(xs), np.int64), np.array(xs, float), np.array(ys, float),
+                        np.full(n, kin), np.full(n, src), np.full(n, srp), np.full(n, rate),
+                        np.ones(n, bool), dwp)
+    return dwp
+
+
 @pytest.mark.parametrize("beta", [1.0, 0.0, 0.4])
 def test_radial_return_against_closed_form(beta):
-    """Linear mixed hardening: d eps_p = (q - sigma_y) / (3 G + E_p); the returned S - alpha
-    is the trial one scaled onto the new surface, alpha gains (1 - beta) 2/3 E_p d eps_p n."""
+    """Linear mixed hardening (*MAT_PLASTIC_KINEMATIC): d eps_p = (q - sigma_y) /
+    (3 G + E_p); the returned S - alpha is the trial one scaled onto the new surface, alpha
+    gains (1 - beta) 2/3 E_p d eps_p n."""
     rng = np.random.default_rng(7)
     n = 40
     S = rng.normal(scale=300.0, size=(n, 6))
     S[:, :3] -= S[:, :3].mean(axis=1, keepdims=True)   # deviatoric
     back = np.zeros((n, 6))
     eps_p = np.zeros(n)
-    G, sig0, ep = np.full(n, 80.0e3), np.full(n, 250.0), np.full(n, 2.0e3)
-    hard = np.full(n, beta)
+    G, sig0, ep = 80.0e3, 250.0, 2.0e3
     S0 = S.copy()
-    dwp = np.zeros(n)
-    solid.radial_return(n, S, back, eps_p, G, sig0, ep, hard, np.zeros(n), np.ones(n),
-                        np.zeros(n), np.ones(n, bool), dwp)
+    rr(S, back, eps_p, G, [0.0, 1.0], [sig0, sig0 + beta * ep], (1 - beta) * ep)
     q0 = solid.von_mises(S0)
     for i in range(n):
         if q0[i] <= 250.0:
             assert np.array_equal(S[i], S0[i]) and eps_p[i] == 0
             continue
-        dl = (q0[i] - 250.0) / (3 * 80.0e3 + 2.0e3)
+        dl = (q0[i] - 250.0) / (3 * G + ep)
         assert eps_p[i] == pytest.approx(dl, rel=1e-12)
         xi = S[i] - back[i]
         q = solid.von_mises(xi[None])[0]
-        assert q == pytest.approx(250.0 + beta * 2.0e3 * dl, rel=1e-10)   # on the surface
-        assert np.allclose(xi / q, S0[i] / q0[i], rtol=1e-10)             # radial
+        assert q == pytest.approx(250.0 + beta * ep * dl, rel=1e-10)   # on the surface
+        assert np.allclose(xi / q, S0[i] / q0[i], rtol=1e-10)          # radial
         nrm = 1.5 * S0[i] / q0[i]
-        assert np.allclose(back[i], (1 - beta) * 2 / 3 * 2.0e3 * dl * nrm, rtol=1e-10,
+        assert np.allclose(back[i], (1 - beta) * 2 / 3 * ep * dl * nrm, rtol=1e-10,
                            atol=1e-12)
     assert (q0 > 250.0).sum() > 10
+
+
+def test_radial_return_on_a_piecewise_curve():
+    """*MAT_024 / *MAT_010 tables: the return lands exactly on the curve, across segment
+    boundaries and past the last point (extrapolated): q_trial - 3 G d = sigma_y(d),
+    checked against a bisection on the curve."""
+    xs, ys = [0.0, 0.01, 0.05, 0.2], [200.0, 260.0, 300.0, 330.0]
+    G = 26.0e3
+
+    def curve(e):
+        if e >= xs[-1]:
+            return ys[-1] + (ys[-1] - ys[-2]) / (xs[-1] - xs[-2]) * (e - xs[-1])
+        return float(np.interp(e, xs, ys))
+    for q_trial in (150.0, 900.0, 2000.0, 4000.0, 13000.0):
+        S = np.array([[q_trial / 1.5 * 1.0, -q_trial / 3.0, -q_trial / 3.0, 0, 0, 0]])
+        S[0, :3] -= S[0, :3].mean()
+        q0 = solid.von_mises(S)[0]
+        eps = np.zeros(1)
+        rr(S, np.zeros((1, 6)), eps, G, xs, ys, 0.0)
+        if q0 <= 200.0:
+            assert eps[0] == 0
+            continue
+        lo, hi = 0.0, q0 / (3 * G)
+        for _ in range(200):
+            mid = 0.5 * (lo + hi)
+            lo, hi = (mid, hi) if q0 - 3 * G * mid > curve(mid) else (lo, mid)
+        assert eps[0] == pytest.approx(lo, rel=1e-9)
+        assert solid.von_mises(S)[0] == pytest.approx(curve(eps[0]), rel=1e-9)
 
 
 def test_cowper_symonds_raises_the_yield():
@@ -115,9 +152,8 @@ def test_cowper_symonds_raises_the_yield():
     out = []
     for rate in (0.0, 40.0):
         s, e = S.copy(), np.zeros(1)
-        solid.radial_return(1, s, np.zeros((1, 6)), e, np.array([1.0e5]), np.array([250.0]),
-                            np.array([0.0]), np.array([1.0]), np.array([40.0]),
-                            np.array([5.0]), np.array([rate]), np.ones(1, bool), np.zeros(1))
+        rr(s, np.zeros((1, 6)), e, 1.0e5, [0.0, 1.0], [250.0, 250.0], 0.0, src=40.0, srp=5.0,
+           rate=rate)
         out.append(solid.von_mises(s)[0])
     # eps_dot = SRC: factor 1 + 1^(1/5) = 2
     assert out[0] == pytest.approx(250.0) and out[1] == pytest.approx(500.0)
@@ -257,3 +293,58 @@ def test_lsdyna_unit_test_runs_unchanged(tmp_path):
     rebound = float(np.mean(last.point_data["velocity"][:, 0]))
     assert abs(rebound) < 0.05 * 50.0        # a plastic impact: it hardly bounces back
     assert last.point_data["effective_plastic_strain"].max() > 0.01
+
+
+# ------------------------------------------------------------------ one plastic law, six cards
+
+E_AL, NU_AL, RO_AL, SY_AL = 68900.0, 0.33, 0.00271, 117.0
+K_AL = E_AL / (3 * (1 - 2 * NU_AL))
+G_AL = E_AL / (2 * (1 + NU_AL))
+CARDS = {
+    "mat003": f"*MAT_PLASTIC_KINEMATIC\n{f10(1, RO_AL, E_AL, NU_AL, SY_AL, 0.0, 1.0)}\n",
+    "mat012": f"*MAT_ISOTROPIC_ELASTIC_PLASTIC\n{f10(1, RO_AL, G_AL, SY_AL, 0.0, K_AL)}\n",
+    "mat024": f"*MAT_PIECEWISE_LINEAR_PLASTICITY\n{f10(1, RO_AL, E_AL, NU_AL, SY_AL)}\n",
+    "mat024_table": f"*MAT_024\n{f10(1, RO_AL, E_AL, NU_AL)}\n{f10()}\n{f10(0.0, 1.0)}\n"
+                    f"{f10(SY_AL, SY_AL)}\n",
+    "mat024_lcss": f"*MAT_024\n{f10(1, RO_AL, E_AL, NU_AL)}\n{f10(None, None, 77)}\n"
+                   f"*DEFINE_CURVE\n{f10(77)}\n{0.0:>20}{SY_AL:>20}\n{1.0:>20}{SY_AL:>20}\n",
+    "mat010": f"*MAT_010\n{f10(1, RO_AL, G_AL, SY_AL)}\n*EOS_LINEAR_POLYNOMIAL\n"
+              f"{f10(9, 0.0, K_AL)}\n",
+}
+
+
+@pytest.fixture(scope="module")
+def plastic_runs(tmp_path_factory):
+    """The unit test with its *MAT_PLASTIC_KINEMATIC (BETA 1, ETAN 0: perfectly plastic)
+    written as each of the plastic materials: one law, six cards, one answer."""
+    tmp = tmp_path_factory.mktemp("plastic")
+    base = open(os.path.join(DECKS, "unit_test_2d.k")).read()
+    head, rest = base.split("*MAT_PLASTIC_KINEMATIC", 1)
+    rest = rest.split("*INITIAL_VELOCITY", 1)[1]
+    out = {}
+    for name, card in CARDS.items():
+        text = head + card + "*INITIAL_VELOCITY" + rest
+        if name == "mat010":
+            text = text.replace("       101       101         1         0",
+                                "       101       101         1         9")
+        text = text.replace("     0.035", "     0.015")
+        p = tmp / f"{name}.k"
+        p.write_text(text)
+        r = sphdyna("run", p, "--out", tmp / name)
+        assert r.returncode == 0, (name, r.stderr[-2000:])
+        _, last = read_pvd(tmp / name / f"{name}.pvd")[-1]
+        out[name] = meshio.read(last)
+    return out
+
+
+@pytest.mark.parametrize("name", [n for n in CARDS if n != "mat003"])
+def test_every_plastic_card_gives_the_same_answer(plastic_runs, name):
+    a, b = plastic_runs["mat003"], plastic_runs[name]
+    order_a = np.argsort(a.point_data["node_id"])
+    order_b = np.argsort(b.point_data["node_id"])
+    assert a.point_data["effective_plastic_strain"].max() > 0.01
+    for field in ("effective_plastic_strain", "velocity", "density"):
+        fa = a.point_data[field][order_a]
+        fb = b.point_data[field][order_b]
+        assert np.allclose(fa, fb, rtol=1e-6, atol=1e-9 * np.abs(fa).max()), field
+    assert np.allclose(a.points[order_a], b.points[order_b], rtol=0, atol=1e-9)

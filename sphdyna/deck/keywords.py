@@ -120,6 +120,13 @@ def _mat010(v):
     return out
 
 
+def _mat024(v):
+    out = dict(v)
+    out["eps"] = np.array([v[f"eps{i}"] for i in range(1, 9)], dtype=np.float64)
+    out["es"] = np.array([v[f"es{i}"] for i in range(1, 9)], dtype=np.float64)
+    return out
+
+
 def _body_load_parts(v):
     return v["psid"]
 
@@ -222,6 +229,19 @@ DECLARATIONS: list[Keyword] = [
             cards=(card(I("mid", required=True), R("ro"), R("e"), R("pr"), R("sigy"),
                         R("etan"), R("beta")),
                    card(R("src"), R("srp"), R("fs"), R("vp"), optional=True))),
+    Keyword("MAT_ISOTROPIC_ELASTIC_PLASTIC", m.MatIsotropicElasticPlastic,
+            aliases=("MAT_012",), title_option=True, store=Store("dict", "materials", "mid"),
+            cards=(card(I("mid", required=True), R("ro"), R("g"), R("sigy"), R("etan"),
+                        R("bulk")),)),
+    Keyword("MAT_PIECEWISE_LINEAR_PLASTICITY", m.MatPiecewiseLinearPlasticity,
+            aliases=("MAT_024",), title_option=True, store=Store("dict", "materials", "mid"),
+            build=_mat024,
+            cards=(card(I("mid", required=True), R("ro"), R("e"), R("pr"), R("sigy"),
+                        R("etan"), R("fail"), R("tdel")),
+                   card(R("c"), R("p"), I("lcss"), I("lcsr"), R("vp"), I("lcf"),
+                        optional=True),
+                   card(*(R(f"eps{i}", default=0.0) for i in range(1, 9)), optional=True),
+                   card(*(R(f"es{i}", default=0.0) for i in range(1, 9)), optional=True))),
     Keyword("MAT_ELASTIC_PLASTIC_HYDRO", m.MatElasticPlasticHydro, aliases=("MAT_010",),
             title_option=True, store=Store("dict", "materials", "mid"), build=_mat010,
             cards=(card(I("mid", required=True), R("ro"), R("g"), R("sigy"), R("eh"),

@@ -269,8 +269,9 @@ class Simulation:
                           self.active)
         if sol is not None:
             solid.advance_stress(n, dt, sol.S, sol.sdot, sol.sdot_old, False, self.active)
-            solid.radial_return(n, sol.S, sol.back, sol.eps_p, sol.G, sol.sig0, sol.ep,
-                                sol.hard, sol.src, sol.srp, sol.eps_dot, self.active, sol.dwp)
+            solid.radial_return(n, sol.S, sol.back, sol.eps_p, sol.G, sol.tab_a, sol.tab_b,
+                                sol.tab_x, sol.tab_y, sol.kin, sol.src, sol.srp, sol.eps_dot,
+                                self.active, sol.dwp)
             sol.plastic_work += float(np.dot(sol.dwp, st.mass / st.rho))
         self._check_health()
         self.timers["update"] += time.perf_counter() - t0

@@ -11,7 +11,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from sphdyna.model import (EosGruneisen, EosIdealGas, EosLinearPolynomial, EosMurnaghan,
-                           InputError, MatElastic, MatPlasticKinematic)
+                           InputError, MatElastic, MatElasticPlasticHydro,
+                           MatIsotropicElasticPlastic, MatPiecewiseLinearPlasticity,
+                           MatPlasticKinematic)
 from sphdyna.model.validate import keyword_name, memory_bytes
 from . import eos as eosmod
 from .boundaries import RIGID, SYMMETRY
@@ -269,23 +271,34 @@ def build(scene, user_h=None) -> tuple[RunConfig, State]:
     diffuse_p = np.zeros(npart, dtype=bool)
     user_p = np.zeros(npart, dtype=bool)
     c_ref = 0.0
-    # solids: shear modulus, initial yield (inf: elastic), plastic modulus, BETA, SRC, SRP
-    G_p, sig0_p, ep_p = np.zeros(npart), np.full(npart, np.inf), np.zeros(npart)
-    hard_p, src_p, srp_p = np.ones(npart), np.zeros(npart), np.ones(npart)
+    # solids: shear modulus, hardening table [a, b) of tab_x/tab_y (a = -1: elastic),
+    # kinematic modulus, Cowper-Symonds
+    G_p, kin_p, src_p, srp_p = np.zeros(npart), np.zeros(npart), np.zeros(npart), np.ones(npart)
+    ta_p, tb_p = np.full(npart, -1, dtype=np.int64), np.full(npart, -1, dtype=np.int64)
+    tab_x, tab_y = [], []
     for k, pid in enumerate(pids):
         part = scene.parts[pid]
         sec = scene.sections[part.secid]
         mat = scene.materials[part.mid]
-        key = ("mat", part.mid) if _is_solid(mat) else part.eosid
+        own_eos = _is_solid(mat) and _moduli(mat)[0] is not None
+        key = ("mat", part.mid) if own_eos else part.eosid
         if key not in eos_ids:
-            if _is_solid(mat):
+            if own_eos:
                 kind, prm, e0, v0 = _solid_eos(mat)
             else:
                 kind, prm, e0, v0 = _eos_row(scene.eos[part.eosid], "EOS")
             eos_ids[key] = len(eos_rows)
             eos_rows.append((kind, prm, e0, v0))
         if _is_solid(mat):
-            G_p[k], sig0_p[k], ep_p[k], hard_p[k], src_p[k], srp_p[k] = _solid_params(mat)
+            G_p[k] = _moduli(mat)[1]
+            src_p[k], srp_p[k] = _rate(mat)
+            curve = _hardening(scene, mat)
+            if curve is not None:
+                xs, ys, kin_p[k] = curve
+                ta_p[k] = len(tab_x)
+                tab_x += [float(v) for v in xs]
+                tab_y += [float(v) for v in ys]
+                tb_p[k] = len(tab_x)
         row = eos_ids[key]
         kind, prm, e0, v0 = eos_rows[row]
         row_p[k] = row
@@ -428,8 +441,9 @@ def build(scene, user_h=None) -> tuple[RunConfig, State]:
         pcut=pc_p[part_index].copy(), cfloor2=np.full(n, (1e-2 * c_ref) ** 2),
         member=member, fixed=fixed, loaded=loaded, c0sq=c0sq_p[part_index].copy(),
         diffuse=diffuse_p[part_index].copy(),
-        solid=(SolidState(G_p[part_index], sig0_p[part_index], ep_p[part_index],
-                          hard_p[part_index], src_p[part_index], srp_p[part_index])
+        solid=(SolidState(G_p[part_index], ta_p[part_index], tb_p[part_index],
+                          np.array(tab_x, dtype=np.float64), np.array(tab_y, dtype=np.float64),
+                          kin_p[part_index], src_p[part_index], srp_p[part_index])
                if np.any(G_p > 0) else None),
     )
     cfg = RunConfig(
@@ -450,12 +464,21 @@ def build(scene, user_h=None) -> tuple[RunConfig, State]:
     return cfg, st
 
 
+_SOLIDS = (MatElastic, MatPlasticKinematic, MatElasticPlasticHydro,
+           MatIsotropicElasticPlastic, MatPiecewiseLinearPlasticity)
+
+
 def _is_solid(mat):
-    return isinstance(mat, (MatElastic, MatPlasticKinematic))
+    return isinstance(mat, _SOLIDS)
 
 
 def _moduli(mat):
-    """(K, G) from Young's modulus E and Poisson's ratio PR."""
+    """(K, G): from E and PR, or as the card gives them (*MAT_012; *MAT_010 has G and
+    takes its pressure from the EOS, K None)."""
+    if isinstance(mat, MatIsotropicElasticPlastic):
+        return mat.bulk, mat.g
+    if isinstance(mat, MatElasticPlasticHydro):
+        return None, mat.g
     return mat.e / (3.0 * (1.0 - 2.0 * mat.pr)), mat.e / (2.0 * (1.0 + mat.pr))
 
 
@@ -466,14 +489,36 @@ def _solid_eos(mat):
     return eosmod.LINEAR_POLYNOMIAL, prm, 0.0, 1.0
 
 
-def _solid_params(mat):
-    """(G, initial yield, plastic modulus E_p, BETA, SRC, SRP) of a solid part."""
-    _, G = _moduli(mat)
+def _hardening(scene, mat):
+    """(eps_p points, yield points, kinematic modulus) of a solid's hardening curve, or None
+    for an elastic one; LS-DYNA's definitions (docs/theory.md, *Solids*)."""
     if isinstance(mat, MatElastic):
-        return G, np.inf, 0.0, 1.0, 0.0, 1.0
+        return None
+    if isinstance(mat, MatPlasticKinematic):
+        ep = mat.e * mat.etan / (mat.e - mat.etan) if mat.etan > 0 else 0.0
+        return [0.0, 1.0], [mat.sigy, mat.sigy + mat.beta * ep], (1.0 - mat.beta) * ep
+    if isinstance(mat, MatIsotropicElasticPlastic):
+        return [0.0, 1.0], [mat.sigy, mat.sigy + mat.etan], 0.0
+    if isinstance(mat, MatPiecewiseLinearPlasticity) and mat.lcss:
+        c = scene.curves[mat.lcss]
+        return list(c.abscissa()), list(c.ordinate()), 0.0
+    used = np.flatnonzero((mat.es != 0) | (mat.eps != 0))
+    if used.size:
+        k = used[-1] + 1
+        return list(mat.eps[:k]), list(mat.es[:k]), 0.0
+    if isinstance(mat, MatElasticPlasticHydro):
+        return [0.0, 1.0], [mat.sigy, mat.sigy + mat.eh], 0.0
     ep = mat.e * mat.etan / (mat.e - mat.etan) if mat.etan > 0 else 0.0
-    srp = mat.srp if mat.srp > 0 else 1.0
-    return G, mat.sigy, ep, mat.beta, mat.src if mat.srp > 0 else 0.0, srp
+    return [0.0, 1.0], [mat.sigy, mat.sigy + ep], 0.0
+
+
+def _rate(mat):
+    """Cowper-Symonds (SRC or C, SRP or P); SRC 0 switches it off."""
+    if isinstance(mat, MatPlasticKinematic) and mat.src > 0 and mat.srp > 0:
+        return mat.src, mat.srp
+    if isinstance(mat, MatPiecewiseLinearPlasticity) and mat.c > 0 and mat.p > 0:
+        return mat.c, mat.p
+    return 0.0, 1.0
 
 
 def _rows_of(nid, wanted):

@@ -13,10 +13,12 @@ The equations (docs/theory.md, *Solids*):
   dS/dt = 2 G (eps' ) + Omega S - S Omega, eps' the deviatoric strain rate, Omega the spin;
 * the pressure from K (rho/rho0 - 1) (*MAT_ELASTIC, *MAT_PLASTIC_KINEMATIC) and the sound
   speed c^2 = (K + 4G/3)/rho, the longitudinal wave speed, in the time step and viscosity;
-* plasticity (*MAT_PLASTIC_KINEMATIC, LS-DYNA's manual): von Mises yield
-  sigma_y = (SIGY + BETA E_p eps_p) (1 + (eps_dot/SRC)^(1/SRP)), E_p = E ETAN/(E - ETAN),
-  kinematic hardening of the back stress by (1 - BETA) (2/3) E_p, radial return
-  (Wilkins 1964; Simo & Hughes 1998, box 3.2) with d eps_p = f / (3 G + E_p).
+* plasticity (LS-DYNA's manual for each material): von Mises yield on a piecewise-linear
+  isotropic hardening curve sigma_y(eps_p) (SIGY + BETA E_p eps_p for *MAT_003, SIGY +
+  ETAN eps_p for *MAT_012, the EPS/ES table or SIGY + E_p eps_p for *MAT_010 and *MAT_024),
+  scaled by Cowper-Symonds (1 + (eps_dot/SRC)^(1/SRP)), kinematic hardening of the back
+  stress by (1 - BETA) (2/3) E_p (*MAT_003), radial return (Wilkins 1964; Simo & Hughes
+  1998, box 3.2), exact on each segment of the curve.
 
 Stress is stored in Voigt order xx, yy, zz, xy, yz, zx; a 2D (plane strain) scene keeps zz.
 """
@@ -221,37 +223,68 @@ def advance_stress(n, dt, S, sdot_new, sdot_old, first, active):
                 S[i, a] += 0.5 * dt * (sdot_new[i, a] - sdot_old[i, a])
 
 
+@njit(cache=True, inline="always")
+def _yield_curve(ep, tab_x, tab_y, a, b):
+    """sigma_y(eps_p) from the points a..b-1 of the tables (eps_p rising), linear between
+    them and extrapolated along the last segment; returns (value, slope, segment)."""
+    k = a
+    while k + 2 < b and ep >= tab_x[k + 1]:
+        k += 1
+    slope = (tab_y[k + 1] - tab_y[k]) / (tab_x[k + 1] - tab_x[k])
+    return tab_y[k] + slope * (ep - tab_x[k]), slope, k
+
+
 @njit(cache=True, parallel=True)
-def radial_return(n, S, back, eps_p, G, sig0, ep, hard, src, srp, eps_dot, active, dwp):
-    """Return S to the yield surface (von Mises, linear mixed hardening, Cowper-Symonds).
-    dwp[i] gets the plastic work per unit volume of this step, sigma_y d eps_p."""
+def radial_return(n, S, back, eps_p, G, tab_a, tab_b, tab_x, tab_y, kin, src, srp, eps_dot,
+                  active, dwp):
+    """Return S to the von Mises surface. The isotropic hardening curve of particle i is
+    the piecewise-linear table tab_x/tab_y[tab_a[i]:tab_b[i]] (eps_p rising, two points at
+    least, extrapolated along its last segment; tab_a[i] < 0: elastic), scaled by
+    Cowper-Symonds F = 1 + (eps_dot/SRC)^(1/SRP); kin is the kinematic hardening modulus
+    of the back stress. On a piecewise-linear curve the return is exact:
+    q_trial - (3 G + kin) d = F sigma_y(eps_p + d), solved segment by segment.
+    dwp[i] gets the plastic work per unit volume of the step."""
     for i in prange(n):
         dwp[i] = 0.0
-        if not active[i] or G[i] <= 0.0 or not np.isfinite(sig0[i]):
+        a = tab_a[i]
+        if not active[i] or G[i] <= 0.0 or a < 0:
             continue
+        b = tab_b[i]
         xi = np.empty(6)
         q2 = 0.0
-        for a in range(6):
-            xi[a] = S[i, a] - back[i, a]
-            q2 += xi[a] * xi[a] * (1.0 if a < 3 else 2.0)
+        for c in range(6):
+            xi[c] = S[i, c] - back[i, c]
+            q2 += xi[c] * xi[c] * (1.0 if c < 3 else 2.0)
         q = np.sqrt(1.5 * q2)
-        sy = sig0[i] + hard[i] * ep[i] * eps_p[i]
+        fac = 1.0
         if src[i] > 0.0 and eps_dot[i] > 0.0:
-            sy *= 1.0 + (eps_dot[i] / src[i]) ** (1.0 / srp[i])
-        f = q - sy
-        if f <= 0.0:
+            fac = 1.0 + (eps_dot[i] / src[i]) ** (1.0 / srp[i])
+        e0 = eps_p[i]
+        k = a
+        while k + 2 < b and e0 >= tab_x[k + 1]:
+            k += 1
+        slope = (tab_y[k + 1] - tab_y[k]) / (tab_x[k + 1] - tab_x[k])
+        sy = fac * (tab_y[k] + slope * (e0 - tab_x[k]))
+        if q <= sy:
             continue
-        dl = f / (3.0 * G[i] + ep[i])
-        # n = 3/2 xi / q: S loses 2 G dl n, the back stress gains (1 - hard) 2/3 E_p dl n
-        k = 1.5 * dl / q
-        kin = (1.0 - hard[i]) * 2.0 / 3.0 * ep[i]
-        for a in range(6):
-            na = k * xi[a]
-            S[i, a] -= 2.0 * G[i] * na
-            back[i, a] += kin * na
-        eps_p[i] += dl
-        # the stress rises from sy to sy + E_p dl along the increment
-        dwp[i] = (sy + 0.5 * ep[i] * dl) * dl
+        stiff = 3.0 * G[i] + kin[i]
+        # walk the segments: on segment k, q - stiff d = fac (y_k + slope_k (e0 + d - x_k))
+        while True:
+            slope = (tab_y[k + 1] - tab_y[k]) / (tab_x[k + 1] - tab_x[k])
+            d = (q - fac * (tab_y[k] + slope * (e0 - tab_x[k]))) / (stiff + fac * slope)
+            if k + 2 >= b or e0 + d <= tab_x[k + 1]:
+                break
+            k += 1
+        sy_new = fac * (tab_y[k] + slope * (e0 + d - tab_x[k]))
+        # n = 3/2 xi / q: S loses 2 G d n, the back stress gains kin 2/3 d n
+        r = 1.5 * d / q
+        for c in range(6):
+            nc = r * xi[c]
+            S[i, c] -= 2.0 * G[i] * nc
+            back[i, c] += kin[i] * 2.0 / 3.0 * nc
+        eps_p[i] = e0 + d
+        # the von Mises stress of S rises from sy to sy_new + kin d along the increment
+        dwp[i] = 0.5 * (sy + sy_new + kin[i] * d) * d
 
 
 @njit(cache=True, parallel=True)
@@ -294,12 +327,15 @@ def von_mises(S):
 class SolidState:
     """Per-particle solid arrays (rows follow the particles when the grid re-sorts)."""
 
-    PER_PARTICLE = ("S", "back", "eps_p", "G", "sig0", "ep", "hard", "src", "srp", "sdot",
-                    "sdot_old")
+    PER_PARTICLE = ("S", "back", "eps_p", "G", "tab_a", "tab_b", "kin", "src", "srp",
+                    "sdot", "sdot_old")
 
-    def __init__(self, G, sig0, ep, hard, src, srp):
+    def __init__(self, G, tab_a, tab_b, tab_x, tab_y, kin, src, srp):
+        """Per particle: G, its hardening table tab_x/tab_y[tab_a:tab_b] (tab_a -1:
+        elastic), kinematic modulus kin, Cowper-Symonds SRC (0: off) and SRP."""
         n = G.shape[0]
-        self.G, self.sig0, self.ep, self.hard = G, sig0, ep, hard
+        self.G, self.tab_a, self.tab_b, self.kin = G, tab_a, tab_b, kin
+        self.tab_x, self.tab_y = tab_x, tab_y
         self.src, self.srp = src, srp
         self.S = np.zeros((n, 6))
         self.back = np.zeros((n, 6))

@@ -203,6 +203,43 @@ class MatPlasticKinematic(Record):
 
 
 @dataclass(kw_only=True)
+class MatIsotropicElasticPlastic(Record):
+    """*MAT_012: shear modulus G, bulk modulus BULK, yield SIGY + ETAN eps_p."""
+    mid: int
+    ro: float = 0.0
+    g: float = 0.0
+    sigy: float = 0.0
+    etan: float = 0.0
+    bulk: float = 0.0
+    title: str = ""
+    needs_eos = False
+
+
+@dataclass(kw_only=True)
+class MatPiecewiseLinearPlasticity(Record):
+    """*MAT_024: the yield curve is LCSS, else the EPS/ES table, else SIGY + E_p eps_p
+    with E_p = E ETAN / (E - ETAN); Cowper-Symonds C, P."""
+    mid: int
+    ro: float = 0.0
+    e: float = 0.0
+    pr: float = 0.0
+    sigy: float = 0.0
+    etan: float = 0.0
+    fail: float = 0.0
+    tdel: float = 0.0
+    c: float = 0.0
+    p: float = 0.0
+    lcss: int = 0
+    lcsr: int = 0
+    vp: float = 0.0
+    lcf: int = 0
+    eps: np.ndarray = field(default_factory=lambda: np.zeros(8))
+    es: np.ndarray = field(default_factory=lambda: np.zeros(8))
+    title: str = ""
+    needs_eos = False
+
+
+@dataclass(kw_only=True)
 class MatElasticPlasticHydro(Record):
     """PC: zero is stored as -inf (no cutoff), as the manual documents."""
     mid: int
@@ -612,5 +649,6 @@ class DatabaseGlstat(Record):
     ioopt: int = 1
 
 
-Material = MatNull | MatElastic | MatPlasticKinematic | MatElasticPlasticHydro
+Material = (MatNull | MatElastic | MatPlasticKinematic | MatElasticPlasticHydro
+            | MatIsotropicElasticPlastic | MatPiecewiseLinearPlasticity)
 Eos = EosLinearPolynomial | EosGruneisen | EosMurnaghan | EosIdealGas

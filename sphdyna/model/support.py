@@ -22,7 +22,9 @@ from . import keywords as k
 from .errors import InputError
 
 REFUSE, WARN = "refuse", "warn"
-MODELLED_MATERIALS = (k.MatNull, k.MatElastic, k.MatPlasticKinematic)
+MODELLED_MATERIALS = (k.MatNull, k.MatElastic, k.MatPlasticKinematic,
+                      k.MatElasticPlasticHydro, k.MatIsotropicElasticPlastic,
+                      k.MatPiecewiseLinearPlasticity)
 
 
 @dataclass(frozen=True)
@@ -87,6 +89,16 @@ RULES: tuple[Rule, ...] = (
          "yet", ok="0"),
     Rule(k.MatPlasticKinematic, "vp", _nonzero, "the viscoplastic rate form (VP 1) is not "
          "modelled; VP 0 scales the yield stress", ok="0"),
+    Rule(k.MatElasticPlasticHydro, "fs", _nonzero, "failure (FS) is not modelled yet",
+         ok="0"),
+    Rule(k.MatPiecewiseLinearPlasticity, "fail", lambda v: v != 0 and v < 1e20,
+         "failure (FAIL) is not modelled yet", ok="0 or >= 1e20 (never)"),
+    Rule(k.MatPiecewiseLinearPlasticity, "lcsr", _nonzero, "a strain-rate scaling curve "
+         "(LCSR) is not modelled; C and P (Cowper-Symonds) are", ok="0"),
+    Rule(k.MatPiecewiseLinearPlasticity, "vp", _nonzero, "the viscoplastic rate form (VP 1) "
+         "is not modelled", ok="0"),
+    Rule(k.MatPiecewiseLinearPlasticity, "lcf", _nonzero, "a failure curve (LCF) is not "
+         "modelled", ok="0"),
     Rule(k.MatNull, "terod", _nonzero, "erosion (TEROD) is not modelled", ok="0"),
     Rule(k.MatNull, "cerod", _nonzero, "erosion (CEROD) is not modelled", ok="0"),
     Rule(k.EosGruneisen, "lcid", _nonzero, "energy deposition curves (LCID) are not "
@@ -145,6 +157,8 @@ INERT: tuple[Inert, ...] = (
     Inert(k.Part, ("hgid", "grav", "adpopt", "tmid"), "hourglass, brick gravity, adaptivity "
           "and thermal options: none applies to SPH particles in a mechanical run"),
     Inert(k.MatNull, ("ym", "pr"), "used by null shells and contact only"),
+    Inert(k.MatElasticPlasticHydro, ("charl",), "a length for failure, which is refused"),
+    Inert(k.MatPiecewiseLinearPlasticity, ("tdel",), "a deletion step for elements"),
     Inert(k.MatElastic, ("da", "db", "cnvt", "iterlm"), "beam damping and the EFUNC "
           "iteration: no beams, no EFUNC"),
     Inert(k.LoadBody, ("lciddr",), "dynamic-relaxation curve: no relaxation phase is run"),
@@ -216,8 +230,10 @@ def _scene_rules(scene):
             from .validate import keyword_name
             out.append(_problem(part, "mid", f"part {pid} uses *{keyword_name(mat)} (MID "
                                 f"{part.mid}): read, but not modelled yet; the engine runs "
-                                "*MAT_NULL with an *EOS_*, *MAT_ELASTIC and "
-                                "*MAT_PLASTIC_KINEMATIC"))
+                                "*MAT_NULL with an *EOS_*, *MAT_ELASTIC, "
+                                "*MAT_PLASTIC_KINEMATIC, *MAT_ELASTIC_PLASTIC_HYDRO (with an "
+                                "EOS), *MAT_ISOTROPIC_ELASTIC_PLASTIC and "
+                                "*MAT_PIECEWISE_LINEAR_PLASTICITY"))
     kerns = {}
     for part in scene.parts.values():
         sec = scene.sections.get(part.secid)

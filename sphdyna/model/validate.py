@@ -16,6 +16,8 @@ KEYWORD_OF = {
     k.SectionSPH: "SECTION_SPH", k.Part: "PART", k.MatNull: "MAT_NULL",
     k.MatElastic: "MAT_ELASTIC", k.MatPlasticKinematic: "MAT_PLASTIC_KINEMATIC",
     k.MatElasticPlasticHydro: "MAT_ELASTIC_PLASTIC_HYDRO",
+    k.MatIsotropicElasticPlastic: "MAT_ISOTROPIC_ELASTIC_PLASTIC",
+    k.MatPiecewiseLinearPlasticity: "MAT_PIECEWISE_LINEAR_PLASTICITY",
     k.EosLinearPolynomial: "EOS_LINEAR_POLYNOMIAL", k.EosGruneisen: "EOS_GRUNEISEN",
     k.EosMurnaghan: "EOS_MURNAGHAN", k.EosIdealGas: "EOS_IDEAL_GAS", k.Nodes: "NODE",
     k.SphElements: "ELEMENT_SPH", k.DefineSphMeshBox: "DEFINE_SPH_MESH_BOX",
@@ -142,12 +144,29 @@ class _Checker:
         for mat in self.s.materials.values():
             if not mat.ro > 0:
                 raise _fail(mat, "ro", f"density RO {mat.ro} must be > 0")
-            if isinstance(mat, (k.MatElastic, k.MatPlasticKinematic)):
+            if isinstance(mat, (k.MatElastic, k.MatPlasticKinematic,
+                                k.MatPiecewiseLinearPlasticity)):
                 if not mat.e > 0:
                     raise _fail(mat, "e", f"Young's modulus E {mat.e:g} must be > 0")
                 if not -1.0 < mat.pr < 0.5:
                     raise _fail(mat, "pr", f"Poisson's ratio PR {mat.pr:g} must lie in "
                                 "(-1, 0.5)")
+            if isinstance(mat, (k.MatIsotropicElasticPlastic, k.MatElasticPlasticHydro)):
+                if not mat.g > 0:
+                    raise _fail(mat, "g", f"shear modulus G {mat.g:g} must be > 0")
+            if isinstance(mat, k.MatIsotropicElasticPlastic):
+                if not mat.bulk > 0:
+                    raise _fail(mat, "bulk", f"bulk modulus BULK {mat.bulk:g} must be > 0")
+                if not mat.sigy > 0 or mat.etan < 0:
+                    raise _fail(mat, "sigy" if not mat.sigy > 0 else "etan",
+                                "SIGY must be > 0 and ETAN >= 0")
+            if isinstance(mat, (k.MatPiecewiseLinearPlasticity, k.MatElasticPlasticHydro)):
+                self._yield_table(mat)
+            if isinstance(mat, k.MatPiecewiseLinearPlasticity):
+                self.ref(mat, "lcss", mat.lcss, self.s.curves, "*DEFINE_CURVE")
+                if not 0 <= mat.etan < mat.e:
+                    raise _fail(mat, "etan", f"tangent modulus ETAN {mat.etan:g} must lie "
+                                "in [0, E)")
             if isinstance(mat, k.MatPlasticKinematic):
                 if not mat.sigy > 0:
                     raise _fail(mat, "sigy", f"yield stress SIGY {mat.sigy:g} must be > 0")
@@ -167,6 +186,29 @@ class _Checker:
             if isinstance(eos, k.EosIdealGas) and not 0 < eos.cv0 < eos.cp0:
                 raise _fail(eos, "cp0", f"CV0 {eos.cv0:g} and CP0 {eos.cp0:g}: an ideal gas "
                             "needs 0 < CV0 < CP0")
+
+    def _yield_table(self, mat):
+        """The EPS/ES points of *MAT_010 and *MAT_024: plastic strain rising, stress > 0."""
+        if getattr(mat, "lcss", 0):
+            c = self.s.curves.get(mat.lcss)
+            if c is not None:
+                a, o = c.abscissa(), c.ordinate()
+                if a.size < 2 or np.any(np.diff(a) <= 0) or np.any(o <= 0):
+                    raise _fail(mat, "lcss", f"curve {mat.lcss} must give two or more "
+                                "plastic strains, rising, with yield stresses > 0")
+            return
+        used = np.flatnonzero((mat.es != 0) | (mat.eps != 0))
+        if used.size == 0:
+            if not mat.sigy > 0:
+                raise _fail(mat, "sigy", "give SIGY > 0, LCSS or the EPS/ES yield table")
+            return
+        eps, es = mat.eps[: used[-1] + 1], mat.es[: used[-1] + 1]
+        if eps.size < 2:
+            raise _fail(mat, "eps2", "the EPS/ES yield table needs two points at least")
+        if np.any(np.diff(eps) <= 0) or eps[0] < 0:
+            raise _fail(mat, "eps1", "EPS values must start at >= 0 and rise")
+        if np.any(es <= 0):
+            raise _fail(mat, "es1", "ES (yield stress) values must be > 0")
 
     def parts(self):
         s = self.s
