@@ -348,3 +348,121 @@ def test_every_plastic_card_gives_the_same_answer(plastic_runs, name):
         fb = b.point_data[field][order_b]
         assert np.allclose(fa, fb, rtol=1e-6, atol=1e-9 * np.abs(fa).max()), field
     assert np.allclose(a.points[order_a], b.points[order_b], rtol=0, atol=1e-9)
+
+
+# ------------------------------------------------------------------ Johnson-Cook
+
+def jc_table(a=90e6, b=292e6, n=0.31, c=0.025, m=1.09, tm=1356.0, tr=293.0, epso=1.0,
+             cp=383.0, pc=-np.inf, spall=1.0, d=(0.0, 0.0, 0.0, 0.0, 0.0), efmin=0.0):
+    row = np.zeros(solid.NJC)
+    row[[solid.JA, solid.JB, solid.JN, solid.JC, solid.JM, solid.JTM, solid.JTR]] = \
+        a, b, n, c, m, tm, tr
+    row[solid.JEPSO], row[solid.JCP], row[solid.JPC], row[solid.JSPALL] = epso, cp, pc, spall
+    row[[solid.JD1, solid.JD2, solid.JD3, solid.JD4, solid.JD5]] = d
+    row[solid.JEFMIN] = efmin
+    return row[None, :]
+
+
+def jc(S, eps_p, temp, dmg, p=0.0, rate=0.0, G=46e9, rho=8960.0, **kw):
+    n = S.shape[0]
+    failed = np.zeros(n, bool)
+    dwp = np.zeros(n)
+    pcut = np.full(n, -np.inf)
+    Gs = np.full(n, G)
+    solid.jc_return(n, S, eps_p, Gs, np.zeros(n, np.int64), jc_table(**kw), np.full(n, rho),
+                    np.full(n, p), pcut, np.full(n, rate), temp, dmg, failed, np.ones(n, bool),
+                    dwp)
+    return failed, dwp, pcut, Gs
+
+
+def test_johnson_cook_return_lands_on_the_surface():
+    """Johnson & Cook's OFHC copper: after the return q = (A + B eps_p^N)(1 + C ln eps*)
+    (1 - T*^M) at the new eps_p, and q_trial - 3 G d eps_p = q; the temperature rises by
+    the plastic work / (rho CP)."""
+    G, rho, cp = 46e9, 8960.0, 383.0
+    for q_trial, e0, T0, rate in ((4e8, 0.0, 293.0, 0.0), (9e8, 0.3, 500.0, 1e3),
+                                  (3e8, 0.05, 293.0, 10.0)):
+        S = np.array([[q_trial / 1.5, -q_trial / 3.0, -q_trial / 3.0, 0, 0, 0]])
+        S[0, :3] -= S[0, :3].mean()
+        q0 = solid.von_mises(S)[0]
+        eps, temp, dmg = np.array([e0]), np.array([T0]), np.zeros(1)
+        _, dwp, _, _ = jc(S, eps, temp, dmg, rate=rate, G=G, rho=rho)
+        ts = (T0 - 293.0) / (1356.0 - 293.0)
+        fr = 1 + 0.025 * np.log(max(rate, 1.0))
+        ft = 1 - ts ** 1.09 if ts > 0 else 1.0
+        y = (90e6 + 292e6 * eps[0] ** 0.31) * fr * ft
+        assert eps[0] > e0
+        assert solid.von_mises(S)[0] == pytest.approx(y, rel=1e-9)
+        assert q0 - 3 * G * (eps[0] - e0) == pytest.approx(y, rel=1e-9)
+        assert temp[0] - T0 == pytest.approx(dwp[0] / (rho * cp), rel=1e-12)
+
+
+def test_johnson_cook_damage_and_failure():
+    """eps_f = D1 + D2 exp(D3 sigma*) at sigma* = -p/q (no rate, no temperature terms):
+    D grows by d eps_p / eps_f; at D >= 1 the particle fails: no shear, no tension."""
+    d = (0.54, 4.89, -3.03, 0.0, 0.0)
+    S = np.array([[6e8, -3e8, -3e8, 0, 0, 0]])
+    eps, temp, dmg = np.zeros(1), np.array([293.0]), np.zeros(1)
+    failed, _, pcut, Gs = jc(S, eps, temp, dmg, p=-1e8, d=d, m=0.0)
+    q = solid.von_mises(S)[0]
+    ef = 0.54 + 4.89 * np.exp(-3.03 * (1e8 / q))
+    assert dmg[0] == pytest.approx(eps[0] / ef, rel=1e-9) and not failed[0]
+    dmg[:] = 0.999
+    S = np.array([[6e8, -3e8, -3e8, 0, 0, 0]])
+    failed, _, pcut, Gs = jc(S, eps, temp, dmg, p=-1e8, d=d, m=0.0)
+    assert failed[0] and np.all(S == 0) and pcut[0] == 0.0 and Gs[0] == 0.0
+
+
+def test_johnson_cook_spall():
+    S = np.zeros((2, 6))
+    eps, temp, dmg = np.zeros(2), np.full(2, 293.0), np.zeros(2)
+    failed, *_ = jc(S, eps, temp, dmg, p=-2e9, pc=-1e9, spall=2.0)
+    assert failed.all()       # the largest principal stress 2e9 >= -PC
+    S = np.zeros((2, 6))
+    failed, *_ = jc(S, eps, temp, dmg.copy() * 0, p=-0.5e9, pc=-1e9, spall=3.0)
+    assert not failed.any()   # p = -0.5e9 is above PC
+
+
+def test_largest_principal_stress_against_numpy():
+    rng = np.random.default_rng(11)
+    for _ in range(200):
+        v = rng.normal(size=6) * rng.choice([1e-3, 1.0, 1e9])
+        want = np.linalg.eigvalsh(to_tensor(v)).max()
+        assert solid._max_principal.py_func(*v) == pytest.approx(want, rel=1e-9,
+                                                                 abs=1e-9 * abs(v).max())
+    assert solid._max_principal.py_func(3.0, -1.0, 2.0, 0.0, 0.0, 0.0) == 3.0
+
+
+def test_johnson_cook_copper_rod_hits_a_wall(tmp_path):
+    """Johnson & Cook's OFHC copper (*MAT_JOHNSON_COOK with *EOS_GRUNEISEN), a 2D rod at
+    190 m/s onto a rigid wall: it runs, yields, heats by exactly its plastic work
+    (sum m CP (T - TR) = glstat's plastic_work) and keeps its total energy to 1e-3."""
+    nx, ny, dx = 8, 40, 0.0005
+    lines = ["*KEYWORD", "*CONTROL_TERMINATION", f10(2.0e-5), "*CONTROL_SPH",
+             f10(1, None, None, 2), "*DATABASE_BINARY_D3PLOT", f10(1.0e-5),
+             "*DATABASE_GLSTAT", f10(1.0e-6), "*PART", "rod", f10(1, 1, 1, 1),
+             "*SECTION_SPH", f10(1, 1.2),
+             "*MAT_JOHNSON_COOK", f10(1, 8960.0, 46.0e9),
+             f10(90.0e6, 292.0e6, 0.31, 0.025, 1.09, 1356.0, 293.0, 1.0),
+             f10(383.0, None, 1.0),
+             "*EOS_GRUNEISEN", f10(1, 3940.0, 1.49, 0.0, 0.0, 1.96),
+             "*DEFINE_SPH_MESH_BOX", f10(0.0, 0.0002, 0.0, nx * dx, ny * dx, 1.0),
+             f10(1, nx, ny, 1),
+             "*INITIAL_VELOCITY", f10(0), f10(0.0, -190.0),
+             "*RIGIDWALL_PLANAR", f10(0), f10(0.0, 0.0, 0.0, 0.0, 1.0, 0.0), "*END"]
+    p = tmp_path / "rod.k"
+    p.write_text("\n".join(lines) + "\n")
+    r = sphdyna("run", p, "--out", tmp_path / "o")
+    assert r.returncode == 0, r.stderr
+    rows = list(csv.DictReader(open(tmp_path / "o" / "rod_glstat.csv")))
+    te = np.array([float(r["total_energy"]) for r in rows])
+    assert np.max(np.abs(te - te[0])) < 1e-3 * te[0], (te - te[0]) / te[0]
+    wp = float(rows[-1]["plastic_work"])
+    ke0 = float(rows[0]["kinetic_energy"])
+    assert 0.05 * ke0 < wp < ke0
+    _, last = read_pvd(tmp_path / "o" / "rod.pvd")[-1]
+    m = meshio.read(last)
+    heat = np.sum(m.point_data["mass"] * 383.0 * (m.point_data["temperature"] - 293.0))
+    assert heat == pytest.approx(wp, rel=1e-9)
+    assert m.point_data["effective_plastic_strain"].max() > 0.05
+    assert not m.point_data["failed"].any()

@@ -206,10 +206,11 @@ a warning says what differs from LS-DYNA):
 
 {rules}
 
-Materials: `*MAT_NULL` (with an `*EOS_*`), `*MAT_ELASTIC` and `*MAT_PLASTIC_KINEMATIC`
-are modelled (docs/theory.md, *Solids*); a part whose material is read but not modelled
-(`*MAT_ELASTIC_PLASTIC_HYDRO`) is refused, and so are SPH sections with different SPHKERN in
-one run and more than 62 wall planes.
+Materials: `*MAT_NULL` (with an `*EOS_*`), `*MAT_ELASTIC`, `*MAT_PLASTIC_KINEMATIC`,
+`*MAT_ELASTIC_PLASTIC_HYDRO`, `*MAT_ISOTROPIC_ELASTIC_PLASTIC`,
+`*MAT_PIECEWISE_LINEAR_PLASTICITY` and `*MAT_JOHNSON_COOK` are modelled (docs/theory.md,
+*Solids*). SPH sections with different SPHKERN in one run and more than 62 wall planes are
+refused.
 
 ### Keywords of public LS-DYNA SPH decks
 
@@ -461,7 +462,6 @@ SEEN = (
     "SECTION_SPH", "SECTION_SPH_TITLE", "SET_NODE_LIST", "SET_NODE_LIST_GENERATE",
     "SET_PART_LIST", "SET_PART_LIST_TITLE",
 )
-_STRENGTH = ("MAT_ELASTIC_PLASTIC_HYDRO",)
 
 
 def _status(name):
@@ -471,8 +471,6 @@ def _status(name):
     if kw is not None and kw.inert:
         return f"skipped while {kw.inert[3]}; refused otherwise"
     if kw is not None:
-        if base in _STRENGTH:
-            return "read; refused for a run until materials with strength are modelled"
         return "modelled"
     why = skip_reason(name)
     if why:

@@ -273,6 +273,12 @@ class Simulation:
                                 sol.tab_x, sol.tab_y, sol.kin, sol.src, sol.srp, sol.eps_dot,
                                 self.active, sol.dwp)
             sol.plastic_work += float(np.dot(sol.dwp, st.mass / st.rho))
+            if sol.with_jc:
+                solid.jc_return(n, sol.S, sol.eps_p, sol.G, sol.jc_row, sol.jc, st.rho,
+                                self.p_all, st.pcut, sol.eps_dot, sol.temp, sol.dmg,
+                                sol.failed, self.active, sol.dwp)
+                sol.plastic_work += float(np.dot(sol.dwp, st.mass / st.rho))
+                self._note_failures(sol)
         self._check_health()
         self.timers["update"] += time.perf_counter() - t0
 
@@ -296,6 +302,25 @@ class Simulation:
         self.v_half[rows] = 0.0
         st.fixed[rows] = True
         self.has_fixed = True
+
+    def _note_failures(self, sol):
+        """Log newly failed particles; with *CONTROL_SPH IEROD 1 or 2 they are deactivated
+        too, as LS-DYNA's erosion does."""
+        count = int(sol.failed.sum())
+        if count == sol.failed_count:
+            return
+        new = count - sol.failed_count
+        sol.failed_count = count
+        erode = self.cfg.ierod in (1, 2)
+        self.deactivated.append(
+            f"t={self.t:.6g} (cycle {self.cycle}): {new} particle(s) failed "
+            f"(*MAT_JOHNSON_COOK damage or spall), {count} in all; "
+            + ("deactivated (IEROD " + str(self.cfg.ierod) + ")" if erode else
+               "they keep their pressure in compression, no shear, no tension"))
+        if erode:
+            rows = np.flatnonzero(sol.failed & ~self.dead)
+            self.dead[rows] = True
+            self.active[rows] = False
 
     def _check_health(self):
         st, cfg = self.st, self.cfg
@@ -357,8 +382,12 @@ class Simulation:
         n = self.st.n
         stress = sol.S.copy()
         stress[:, :3] -= self.p_all[:n, None]
-        return {"stress": stress, "von_mises": solid.von_mises(sol.S),
-                "effective_plastic_strain": sol.eps_p.copy(), "stress_rate": sol.sdot.copy()}
+        out = {"stress": stress, "von_mises": solid.von_mises(sol.S),
+               "effective_plastic_strain": sol.eps_p.copy(), "stress_rate": sol.sdot.copy()}
+        if sol.with_jc:
+            out.update(temperature=sol.temp.copy(), damage=sol.dmg.copy(),
+                       failed=sol.failed.astype(np.uint8))
+        return out
 
     def glstat(self):
         row = monitor.glstat_row(self.t, self.cycle, self.dt, self.st, self.nnb, self.body)

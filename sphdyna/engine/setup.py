@@ -12,14 +12,15 @@ import numpy as np
 
 from sphdyna.model import (EosGruneisen, EosIdealGas, EosLinearPolynomial, EosMurnaghan,
                            InputError, MatElastic, MatElasticPlasticHydro,
-                           MatIsotropicElasticPlastic, MatPiecewiseLinearPlasticity,
-                           MatPlasticKinematic)
+                           MatIsotropicElasticPlastic, MatJohnsonCook,
+                           MatPiecewiseLinearPlasticity, MatPlasticKinematic)
 from sphdyna.model.validate import keyword_name, memory_bytes
 from . import eos as eosmod
 from .boundaries import RIGID, SYMMETRY
 from .kernels import SUPPORT
 from .smoothing import H0Error, initial_h
-from .solid import SolidState
+from .solid import JA, JB, JC, JCP, JD1, JD2, JD3, JD4, JD5, JEFMIN, JEPSO, JM, JN, JPC, \
+    JSPALL, JTM, JTR, NJC, SolidState
 
 
 @dataclass
@@ -66,6 +67,7 @@ class RunConfig:
     dt_max_curve: object         # LCTM: Curve of the largest step against t, else None
     dtmin: float                 # stop when the step falls below DTMIN x the first step
     maxv: float                  # *CONTROL_SPH MAXV: faster particles are deactivated
+    ierod: int                   # *CONTROL_SPH IEROD: 1, 2 deactivate failed particles
     endtim: float
     endcyc: int
     deriv: int
@@ -276,6 +278,7 @@ def build(scene, user_h=None) -> tuple[RunConfig, State]:
     G_p, kin_p, src_p, srp_p = np.zeros(npart), np.zeros(npart), np.zeros(npart), np.ones(npart)
     ta_p, tb_p = np.full(npart, -1, dtype=np.int64), np.full(npart, -1, dtype=np.int64)
     tab_x, tab_y = [], []
+    jc_p, jc_rows = np.full(npart, -1, dtype=np.int64), []
     for k, pid in enumerate(pids):
         part = scene.parts[pid]
         sec = scene.sections[part.secid]
@@ -292,6 +295,9 @@ def build(scene, user_h=None) -> tuple[RunConfig, State]:
         if _is_solid(mat):
             G_p[k] = _moduli(mat)[1]
             src_p[k], srp_p[k] = _rate(mat)
+            if isinstance(mat, MatJohnsonCook):
+                jc_p[k] = len(jc_rows)
+                jc_rows.append(_jc_row(mat))
             curve = _hardening(scene, mat)
             if curve is not None:
                 xs, ys, kin_p[k] = curve
@@ -443,13 +449,17 @@ def build(scene, user_h=None) -> tuple[RunConfig, State]:
         diffuse=diffuse_p[part_index].copy(),
         solid=(SolidState(G_p[part_index], ta_p[part_index], tb_p[part_index],
                           np.array(tab_x, dtype=np.float64), np.array(tab_y, dtype=np.float64),
-                          kin_p[part_index], src_p[part_index], srp_p[part_index])
+                          kin_p[part_index], src_p[part_index], srp_p[part_index],
+                          jc_row=jc_p[part_index],
+                          jc=np.array(jc_rows).reshape(-1, NJC) if jc_rows else None,
+                          temp=np.array([jc_rows[r][JTR] if r >= 0 else 0.0
+                                         for r in jc_p])[part_index] if jc_rows else None)
                if np.any(G_p > 0) else None),
     )
     cfg = RunConfig(
         dim=dim, kern=kern, supp=supp, tssfac=tss, dtinit=ts.dtinit, tssfac_curve=tss_curve,
         dt_max_curve=_curve(scene, ts.lctm), dtmin=term.dtmin if term is not None else 0.0,
-        maxv=sph.maxv if sph.maxv > 0 else 1e15,
+        maxv=sph.maxv if sph.maxv > 0 else 1e15, ierod=int(sph.ierod),
         endtim=endtim,
         endcyc=endcyc, deriv=int(sph.deriv), alpha=alpha, beta=beta,
         with_av=(alpha > 0 or beta > 0), with_visc=bool(np.any(mu_p > 0)),
@@ -465,7 +475,7 @@ def build(scene, user_h=None) -> tuple[RunConfig, State]:
 
 
 _SOLIDS = (MatElastic, MatPlasticKinematic, MatElasticPlasticHydro,
-           MatIsotropicElasticPlastic, MatPiecewiseLinearPlasticity)
+           MatIsotropicElasticPlastic, MatPiecewiseLinearPlasticity, MatJohnsonCook)
 
 
 def _is_solid(mat):
@@ -477,7 +487,7 @@ def _moduli(mat):
     takes its pressure from the EOS, K None)."""
     if isinstance(mat, MatIsotropicElasticPlastic):
         return mat.bulk, mat.g
-    if isinstance(mat, MatElasticPlasticHydro):
+    if isinstance(mat, (MatElasticPlasticHydro, MatJohnsonCook)):
         return None, mat.g
     return mat.e / (3.0 * (1.0 - 2.0 * mat.pr)), mat.e / (2.0 * (1.0 + mat.pr))
 
@@ -492,8 +502,8 @@ def _solid_eos(mat):
 def _hardening(scene, mat):
     """(eps_p points, yield points, kinematic modulus) of a solid's hardening curve, or None
     for an elastic one; LS-DYNA's definitions (docs/theory.md, *Solids*)."""
-    if isinstance(mat, MatElastic):
-        return None
+    if isinstance(mat, (MatElastic, MatJohnsonCook)):
+        return None  # elastic, or Johnson-Cook's own return (solid.jc_return)
     if isinstance(mat, MatPlasticKinematic):
         ep = mat.e * mat.etan / (mat.e - mat.etan) if mat.etan > 0 else 0.0
         return [0.0, 1.0], [mat.sigy, mat.sigy + mat.beta * ep], (1.0 - mat.beta) * ep
@@ -510,6 +520,20 @@ def _hardening(scene, mat):
         return [0.0, 1.0], [mat.sigy, mat.sigy + mat.eh], 0.0
     ep = mat.e * mat.etan / (mat.e - mat.etan) if mat.etan > 0 else 0.0
     return [0.0, 1.0], [mat.sigy, mat.sigy + ep], 0.0
+
+
+def _jc_row(mat):
+    """The Johnson-Cook parameters in solid.jc_return's columns; EPSO 0 means 1 (per unit
+    time), PC 0 no cutoff, SPALL 0 the default 2 (LS-DYNA's manual)."""
+    row = np.zeros(NJC)
+    row[[JA, JB, JN, JC, JM, JTM, JTR]] = mat.a, mat.b, mat.n, mat.c, mat.m, mat.tm, mat.tr
+    row[JEPSO] = mat.epso if mat.epso > 0 else 1.0
+    row[JCP] = mat.cp
+    row[JPC] = mat.pc if mat.pc < 0 else -np.inf
+    row[JSPALL] = mat.spall or 2.0
+    row[[JD1, JD2, JD3, JD4, JD5]] = mat.d1, mat.d2, mat.d3, mat.d4, mat.d5
+    row[JEFMIN] = mat.efmin
+    return row
 
 
 def _rate(mat):

@@ -287,6 +287,128 @@ def radial_return(n, S, back, eps_p, G, tab_a, tab_b, tab_x, tab_y, kin, src, sr
         dwp[i] = 0.5 * (sy + sy_new + kin[i] * d) * d
 
 
+# *MAT_JOHNSON_COOK parameter columns of SolidState.jc
+JA, JB, JN, JC, JM, JTM, JTR, JEPSO, JCP, JPC, JSPALL, JD1, JD2, JD3, JD4, JD5, JEFMIN = \
+    range(17)
+NJC = 17
+
+
+@njit(cache=True, inline="always")
+def _jc_yield(e, a, b, nn, frate, ftemp):
+    """(A + B e^N) F_rate F_temp and its slope in e (a secant-safe slope at e = 0)."""
+    if e > 0.0:
+        en = e ** nn
+        return (a + b * en) * frate * ftemp, b * nn * en / e * frate * ftemp
+    return a * frate * ftemp, 0.0
+
+
+@njit(cache=True, inline="always")
+def _max_principal(xx, yy, zz, xy, yz, zx):
+    """The largest eigenvalue of a symmetric 3 x 3 (the trigonometric form of Cardano's
+    solution; Smith 1961)."""
+    p1 = xy * xy + yz * yz + zx * zx
+    q = (xx + yy + zz) / 3.0
+    if p1 == 0.0:
+        return max(xx, max(yy, zz))
+    p2 = (xx - q) ** 2 + (yy - q) ** 2 + (zz - q) ** 2 + 2.0 * p1
+    pp = np.sqrt(p2 / 6.0)
+    bxx, byy, bzz = (xx - q) / pp, (yy - q) / pp, (zz - q) / pp
+    bxy, byz, bzx = xy / pp, yz / pp, zx / pp
+    r = 0.5 * (bxx * (byy * bzz - byz * byz) - bxy * (bxy * bzz - byz * bzx)
+               + bzx * (bxy * byz - byy * bzx))
+    r = min(1.0, max(-1.0, r))
+    return q + 2.0 * pp * np.cos(np.arccos(r) / 3.0)
+
+
+@njit(cache=True, parallel=True)
+def jc_return(n, S, eps_p, G, jc_row, jc, rho, p, pcut, eps_dot, temp, dmg, failed, active,
+              dwp):
+    """*MAT_JOHNSON_COOK (Johnson & Cook 1983, 1985; LS-DYNA's manual): radial return onto
+    sigma_y = (A + B eps_p^N)(1 + C ln max(eps_dot/EPSO, 1))(1 - T*^M), solved by Newton
+    with bisection bounds; the adiabatic temperature rises by the plastic work / (rho CP);
+    damage D += d eps_p / eps_f with eps_f = max(EFMIN, (D1 + D2 exp(D3 sigma*))
+    (1 + D4 ln eps_dot*)(1 + D5 T*)), sigma* = -p / q. A particle fails at D >= 1, or
+    spalls (SPALL 2: the largest principal stress reaches -PC; SPALL 3: p below PC): its
+    deviatoric stress is zeroed, its shear modulus too, and tension is cut (pcut 0)."""
+    for i in prange(n):
+        dwp[i] = 0.0
+        r = jc_row[i]
+        if r < 0 or not active[i] or failed[i]:
+            continue
+        a = jc[r, JA]
+        b = jc[r, JB]
+        nn = jc[r, JN]
+        m = jc[r, JM]
+        tm = jc[r, JTM]
+        tr = jc[r, JTR]
+        rate = eps_dot[i] / jc[r, JEPSO]
+        frate = 1.0 + jc[r, JC] * np.log(rate) if rate > 1.0 else 1.0
+        ts = (temp[i] - tr) / (tm - tr) if m > 0.0 else 0.0
+        ftemp = 1.0
+        if m > 0.0 and ts > 0.0:
+            ftemp = 1.0 - ts ** m if ts < 1.0 else 0.0
+        q2 = 0.0
+        for c in range(6):
+            q2 += S[i, c] * S[i, c] * (1.0 if c < 3 else 2.0)
+        q = np.sqrt(1.5 * q2)
+        e0 = eps_p[i]
+        sy, _ = _jc_yield(e0, a, b, nn, frate, ftemp)
+        g3 = 3.0 * G[i]
+        if q > sy and g3 > 0.0:
+            lo = 0.0
+            hi = (q - sy) / g3   # the yield does not fall with e: d <= (q - sy) / 3G
+            d = hi
+            for _ in range(60):
+                f, df = _jc_yield(e0 + d, a, b, nn, frate, ftemp)
+                g = q - g3 * d - f
+                if g > 0.0:
+                    lo = d
+                else:
+                    hi = d
+                step = g / (g3 + df)
+                d_new = d + step
+                if d_new <= lo or d_new >= hi:
+                    d_new = 0.5 * (lo + hi)
+                if abs(d_new - d) <= 1e-14 * (1.0 + d):
+                    d = d_new
+                    break
+                d = d_new
+            sy_new, _ = _jc_yield(e0 + d, a, b, nn, frate, ftemp)
+            scale = 1.0 - g3 * d / q
+            for c in range(6):
+                S[i, c] *= scale
+            eps_p[i] = e0 + d
+            dwp[i] = 0.5 * (sy + sy_new) * d
+            if jc[r, JCP] > 0.0:
+                temp[i] += dwp[i] / (rho[i] * jc[r, JCP])
+            d1 = jc[r, JD1]
+            d2 = jc[r, JD2]
+            if d1 != 0.0 or d2 != 0.0:
+                qn = sy_new if sy_new > 0.0 else q
+                star = -p[i] / qn
+                ef = (d1 + d2 * np.exp(jc[r, JD3] * star)) \
+                    * (1.0 + jc[r, JD4] * np.log(rate if rate > 1.0 else 1.0)) \
+                    * (1.0 + jc[r, JD5] * (ts if ts > 0.0 else 0.0))
+                if ef < jc[r, JEFMIN]:
+                    ef = jc[r, JEFMIN]
+                dmg[i] += d / ef if ef > 0.0 else 1.0
+        fail = dmg[i] >= 1.0 or ftemp == 0.0
+        pc = jc[r, JPC]
+        spall = jc[r, JSPALL]
+        if not fail and np.isfinite(pc) and pc < 0.0:
+            if spall == 3.0:
+                fail = p[i] < pc
+            elif spall == 2.0:
+                fail = _max_principal(S[i, 0] - p[i], S[i, 1] - p[i], S[i, 2] - p[i],
+                                      S[i, 3], S[i, 4], S[i, 5]) >= -pc
+        if fail:
+            failed[i] = True
+            for c in range(6):
+                S[i, c] = 0.0
+            G[i] = 0.0
+            pcut[i] = 0.0
+
+
 @njit(cache=True, parallel=True)
 def solid_sound_speed(n, G, rho, c):
     """c^2 = c_eos^2 + 4 G / (3 rho): the longitudinal wave speed of an elastic solid."""
@@ -328,15 +450,24 @@ class SolidState:
     """Per-particle solid arrays (rows follow the particles when the grid re-sorts)."""
 
     PER_PARTICLE = ("S", "back", "eps_p", "G", "tab_a", "tab_b", "kin", "src", "srp",
-                    "sdot", "sdot_old")
+                    "sdot", "sdot_old", "jc_row", "temp", "dmg", "failed")
 
-    def __init__(self, G, tab_a, tab_b, tab_x, tab_y, kin, src, srp):
+    def __init__(self, G, tab_a, tab_b, tab_x, tab_y, kin, src, srp, jc_row=None, jc=None,
+                 temp=None):
         """Per particle: G, its hardening table tab_x/tab_y[tab_a:tab_b] (tab_a -1:
-        elastic), kinematic modulus kin, Cowper-Symonds SRC (0: off) and SRP."""
+        elastic or Johnson-Cook), kinematic modulus kin, Cowper-Symonds SRC (0: off) and
+        SRP; jc_row, the row of the Johnson-Cook table jc (-1: none), and the temperature."""
         n = G.shape[0]
         self.G, self.tab_a, self.tab_b, self.kin = G, tab_a, tab_b, kin
         self.tab_x, self.tab_y = tab_x, tab_y
         self.src, self.srp = src, srp
+        self.jc_row = np.full(n, -1, dtype=np.int64) if jc_row is None else jc_row
+        self.jc = np.zeros((0, NJC)) if jc is None else jc
+        self.with_jc = bool(self.jc.shape[0])
+        self.temp = np.zeros(n) if temp is None else temp
+        self.dmg = np.zeros(n)
+        self.failed = np.zeros(n, dtype=bool)
+        self.failed_count = 0
         self.S = np.zeros((n, 6))
         self.back = np.zeros((n, 6))
         self.eps_p = np.zeros(n)

@@ -7,7 +7,7 @@ from .keywords import (
     EosGruneisen, EosIdealGas, EosLinearPolynomial, EosMurnaghan, InitialVelocity,
     InitialVelocityGeneration,
     InitialVelocityNodes, LoadBody, MatElastic, MatElasticPlasticHydro,
-    MatIsotropicElasticPlastic, MatNull, MatPiecewiseLinearPlasticity,
+    MatIsotropicElasticPlastic, MatJohnsonCook, MatNull, MatPiecewiseLinearPlasticity,
     MatPlasticKinematic, Nodes, NodeSet, Part, PartSet, RigidwallPlanar, SectionSPH,
     SpcNode, SpcSet, SphElements, SymmetryPlane,
 )
@@ -20,6 +20,7 @@ __all__ = [
     "ControlTermination", "ControlTimestep", "ControlSPH", "ControlBulkViscosity",
     "SectionSPH", "Part", "MatNull", "MatElastic", "MatPlasticKinematic",
     "MatElasticPlasticHydro", "MatIsotropicElasticPlastic", "MatPiecewiseLinearPlasticity",
+    "MatJohnsonCook",
     "EosLinearPolynomial", "EosGruneisen", "EosMurnaghan",
     "EosIdealGas", "Nodes", "SphElements", "DefineSphMeshBox", "DefineCurve", "DefineBox",
     "LoadBody", "DampingGlobal", "SymmetryPlane", "SpcNode", "SpcSet", "NodeSet", "PartSet",

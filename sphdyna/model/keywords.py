@@ -240,6 +240,43 @@ class MatPiecewiseLinearPlasticity(Record):
 
 
 @dataclass(kw_only=True)
+class MatJohnsonCook(Record):
+    """*MAT_015: sigma_y = (A + B eps_p^N)(1 + C ln eps_dot*)(1 - T*^M); damage
+    D = sum d eps_p / eps_f, eps_f = (D1 + D2 exp(D3 sigma*))(1 + D4 ln eps_dot*)(1 + D5 T*)."""
+    mid: int
+    ro: float = 0.0
+    g: float = 0.0
+    e: float = 0.0
+    pr: float = 0.0
+    dtf: float = 0.0
+    vp: float = 0.0
+    rateop: float = 0.0
+    a: float = 0.0
+    b: float = 0.0
+    n: float = 0.0
+    c: float = 0.0
+    m: float = 0.0
+    tm: float = 0.0
+    tr: float = 0.0
+    epso: float = 1.0
+    cp: float = 0.0
+    pc: float = -math.inf
+    spall: float = 2.0
+    it: float = 0.0
+    d1: float = 0.0
+    d2: float = 0.0
+    d3: float = 0.0
+    d4: float = 0.0
+    d5: float = 0.0
+    c2: float = 0.0
+    erod: float = 0.0
+    efmin: float = 0.0
+    numint: float = 0.0
+    title: str = ""
+    needs_eos = True
+
+
+@dataclass(kw_only=True)
 class MatElasticPlasticHydro(Record):
     """PC: zero is stored as -inf (no cutoff), as the manual documents."""
     mid: int
@@ -650,5 +687,5 @@ class DatabaseGlstat(Record):
 
 
 Material = (MatNull | MatElastic | MatPlasticKinematic | MatElasticPlasticHydro
-            | MatIsotropicElasticPlastic | MatPiecewiseLinearPlasticity)
+            | MatIsotropicElasticPlastic | MatPiecewiseLinearPlasticity | MatJohnsonCook)
 Eos = EosLinearPolynomial | EosGruneisen | EosMurnaghan | EosIdealGas

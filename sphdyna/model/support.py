@@ -24,7 +24,7 @@ from .errors import InputError
 REFUSE, WARN = "refuse", "warn"
 MODELLED_MATERIALS = (k.MatNull, k.MatElastic, k.MatPlasticKinematic,
                       k.MatElasticPlasticHydro, k.MatIsotropicElasticPlastic,
-                      k.MatPiecewiseLinearPlasticity)
+                      k.MatPiecewiseLinearPlasticity, k.MatJohnsonCook)
 
 
 @dataclass(frozen=True)
@@ -99,6 +99,10 @@ RULES: tuple[Rule, ...] = (
          "is not modelled", ok="0"),
     Rule(k.MatPiecewiseLinearPlasticity, "lcf", _nonzero, "a failure curve (LCF) is not "
          "modelled", ok="0"),
+    Rule(k.MatJohnsonCook, "vp", _nonzero, "the viscoplastic rate form (VP 1) is not "
+         "modelled", ok="0"),
+    Rule(k.MatJohnsonCook, "rateop", _nonzero, "RATEOP {v:g}: only the log-linear "
+         "Johnson-Cook rate term (RATEOP 0) is modelled", ok="0"),
     Rule(k.MatNull, "terod", _nonzero, "erosion (TEROD) is not modelled", ok="0"),
     Rule(k.MatNull, "cerod", _nonzero, "erosion (CEROD) is not modelled", ok="0"),
     Rule(k.EosGruneisen, "lcid", _nonzero, "energy deposition curves (LCID) are not "
@@ -143,8 +147,7 @@ INERT: tuple[Inert, ...] = (
           "when its margin is used up), so a sort interval has nothing to set"),
     Inert(k.ControlSPH, ("nmneigh", "isymp"), "memory hints: sphdyna sizes its lists itself"),
     Inert(k.ControlSPH, ("ishow",), "display option of LS-PrePost"),
-    Inert(k.ControlSPH, ("ierod", "icont", "ithk"), "erosion and contact options: nothing "
-          "erodes (erosion fields are refused) and there is no contact"),
+    Inert(k.ControlSPH, ("icont", "ithk"), "contact options: the scene has no contact"),
     Inert(k.ControlSPH, ("istab", "ql"), "used by FORM 12 only (refused)"),
     Inert(k.ControlSPH, ("sphsort",), "implicit solver only"),
     Inert(k.ControlTimestep, ("isdo", "tslimt", "rmavg", "ihdo", "igado"),
@@ -158,6 +161,9 @@ INERT: tuple[Inert, ...] = (
           "and thermal options: none applies to SPH particles in a mechanical run"),
     Inert(k.MatNull, ("ym", "pr"), "used by null shells and contact only"),
     Inert(k.MatElasticPlasticHydro, ("charl",), "a length for failure, which is refused"),
+    Inert(k.MatJohnsonCook, ("e", "pr", "dtf", "numint"), "shell-element options"),
+    Inert(k.MatJohnsonCook, ("it",), "the return is iterated to convergence always"),
+    Inert(k.MatJohnsonCook, ("c2",), "a parameter of the rate forms RATEOP 1-5 (refused)"),
     Inert(k.MatPiecewiseLinearPlasticity, ("tdel",), "a deletion step for elements"),
     Inert(k.MatElastic, ("da", "db", "cnvt", "iterlm"), "beam damping and the EFUNC "
           "iteration: no beams, no EFUNC"),

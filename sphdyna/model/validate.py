@@ -18,6 +18,7 @@ KEYWORD_OF = {
     k.MatElasticPlasticHydro: "MAT_ELASTIC_PLASTIC_HYDRO",
     k.MatIsotropicElasticPlastic: "MAT_ISOTROPIC_ELASTIC_PLASTIC",
     k.MatPiecewiseLinearPlasticity: "MAT_PIECEWISE_LINEAR_PLASTICITY",
+    k.MatJohnsonCook: "MAT_JOHNSON_COOK",
     k.EosLinearPolynomial: "EOS_LINEAR_POLYNOMIAL", k.EosGruneisen: "EOS_GRUNEISEN",
     k.EosMurnaghan: "EOS_MURNAGHAN", k.EosIdealGas: "EOS_IDEAL_GAS", k.Nodes: "NODE",
     k.SphElements: "ELEMENT_SPH", k.DefineSphMeshBox: "DEFINE_SPH_MESH_BOX",
@@ -151,7 +152,21 @@ class _Checker:
                 if not -1.0 < mat.pr < 0.5:
                     raise _fail(mat, "pr", f"Poisson's ratio PR {mat.pr:g} must lie in "
                                 "(-1, 0.5)")
-            if isinstance(mat, (k.MatIsotropicElasticPlastic, k.MatElasticPlasticHydro)):
+            if isinstance(mat, k.MatJohnsonCook):
+                for name in ("a", "b", "n", "c", "m", "cp"):
+                    if getattr(mat, name) < 0:
+                        raise _fail(mat, name, f"{name.upper()} must be >= 0")
+                if not mat.a > 0:
+                    raise _fail(mat, "a", f"yield stress A {mat.a:g} must be > 0")
+                if mat.m > 0 and not mat.tm > mat.tr:
+                    raise _fail(mat, "tm", "thermal softening (M > 0) needs TM > TR")
+                if mat.m > 0 and not mat.cp > 0:
+                    raise _fail(mat, "cp", "thermal softening (M > 0) needs CP > 0 for the "
+                                "adiabatic temperature")
+                if mat.spall not in (1.0, 2.0, 3.0):
+                    raise _fail(mat, "spall", f"SPALL {mat.spall:g}: expected 1, 2 or 3")
+            if isinstance(mat, (k.MatIsotropicElasticPlastic, k.MatElasticPlasticHydro,
+                                k.MatJohnsonCook)):
                 if not mat.g > 0:
                     raise _fail(mat, "g", f"shear modulus G {mat.g:g} must be > 0")
             if isinstance(mat, k.MatIsotropicElasticPlastic):
