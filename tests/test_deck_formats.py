@@ -510,3 +510,25 @@ def test_reals_beyond_1e100_are_refused(tmp_path, text):
         with pytest.raises(InputError, match="beyond 1e[+]100") as info:
             read_deck(path)
         assert info.value.line == 2 and info.value.field == "X"
+
+
+@pytest.mark.parametrize("line, value", [
+    ("$ sphdyna: artificial_stress = 0.3", 0.3),
+    ("$ SPHDYNA: Artificial_Stress = &AS", 0.25),
+    ("", 0.0),
+])
+def test_artificial_stress_directive(tmp_path, line, value):
+    path = tmp_path / "a.k"
+    path.write_text(f"*KEYWORD\n{line}\n*PARAMETER\nR AS            0.25\n")
+    assert read_deck(path).artificial_stress == value
+
+
+@pytest.mark.parametrize("text, match", [("1.5", "expected a factor in"),
+                                         ("abc", "not a number"),
+                                         ("&NOPE", "not defined")])
+def test_artificial_stress_bad_values(tmp_path, text, match):
+    path = tmp_path / "a.k"
+    path.write_text(f"*KEYWORD\n$ sphdyna: artificial_stress = {text}\n")
+    with pytest.raises(InputError, match=match) as info:
+        read_deck(path)
+    assert info.value.line == 2

@@ -11,6 +11,7 @@ import pytest
 
 from deckgen import f10
 from sphdyna.engine import solid
+from sphdyna.validation import solids as V
 
 HERE = os.path.dirname(__file__)
 DECKS = os.path.join(HERE, "decks")
@@ -161,39 +162,11 @@ def test_cowper_symonds_raises_the_yield():
 
 # ------------------------------------------------------------------ a bar: wave speed, energy
 
-E, NU, RO = 200.0e9, 0.3, 7850.0
-C_L = np.sqrt(E * (1 - NU) / ((1 + NU) * (1 - 2 * NU)) / RO)   # 5856 m/s, uniaxial strain
+E, NU, RO, C_L = V.E, V.NU, V.RO, V.C_L   # 5856 m/s, uniaxial strain
 
 
-def bar_deck(tmp_path, nx=240, ny=4, dx=0.005, v0=1.0, end=1.2e-4, dt_out=2.0e-5):
-    """A steel strip 1.2 m long, ny particles high between symmetry planes (uniaxial
-    strain); its left 0.1 m moves at v0 into the rest at t = 0."""
-    H = ny * dx
-    lines = ["*KEYWORD", "*CONTROL_TERMINATION", f10(end), "*CONTROL_SPH",
-             f10(1, None, None, 2), "*DATABASE_BINARY_D3PLOT", f10(dt_out),
-             "*DATABASE_GLSTAT", f10(dt_out / 4), "*PART", "bar", f10(1, 1, 1),
-             "*SECTION_SPH", f10(1, 1.2), "*MAT_ELASTIC", f10(1, RO, E, NU),
-             "*DEFINE_SPH_MESH_BOX", f10(0.0, 0.0, 0.0, nx * dx, H, 1.0), f10(1, nx, ny, 1),
-             "*DEFINE_BOX", f10(1, -1.0, 0.1, -1.0, 1.0, -1.0, 1.0),
-             "*INITIAL_VELOCITY", f10(0, 0, 1), f10(v0),
-             "*BOUNDARY_SPH_SYMMETRY_PLANE", f10(0.0, 0.0, 0.0, 0.0, 1.0, 0.0),
-             f10(0.0, H, 0.0, 0.0, H - 1.0, 0.0), "*END"]
-    p = tmp_path / "bar.k"
-    p.write_text("\n".join(lines) + "\n")
-    return p
-
-
-def front(points, vx, v0):
-    """x where the right-going front is half way up: the moving and the resting part have the
-    same impedance, so the bar behind the front moves at v0/2; the front is where v0/4."""
-    order = np.argsort(points[:, 0])
-    x, v = points[order, 0], vx[order]
-    # one value per column of particles
-    xs = np.unique(np.round(x, 9))
-    vc = np.array([v[np.isclose(x, c)].mean() for c in xs])
-    k = np.flatnonzero(vc >= 0.25 * v0)[-1]
-    # linear interpolation between the last column above and the first below v0/4
-    return xs[k] + (xs[k + 1] - xs[k]) * (vc[k] - 0.25 * v0) / (vc[k] - vc[k + 1])
+def bar_deck(tmp_path):
+    return V.bar_deck(tmp_path / "bar.k")
 
 
 @pytest.fixture(scope="module")
@@ -207,15 +180,7 @@ def bar_run(tmp_path_factory):
 def test_elastic_wave_speed(bar_run):
     """The front travels at c = sqrt((K + 4G/3)/rho) to within 2 %: its speed between the
     states at 4e-5 s and 1e-4 s (the start-up offset cancels)."""
-    states = read_pvd(bar_run / "bar.pvd")
-    pos = {}
-    for t, f in states:
-        m = meshio.read(f)
-        pos[t] = front(m.points, m.point_data["velocity"][:, 0], 1.0)
-    ts = sorted(pos)
-    t1 = min(ts, key=lambda t: abs(t - 4e-5))
-    t2 = min(ts, key=lambda t: abs(t - 1e-4))
-    speed = (pos[t2] - pos[t1]) / (t2 - t1)
+    speed = V.wave_speed(read_pvd(bar_run / "bar.pvd"))
     assert speed == pytest.approx(C_L, rel=0.02), (speed, C_L)
 
 
@@ -223,34 +188,12 @@ def test_elastic_energy_is_conserved(tmp_path):
     """The same free bar vibrating in its first mode, v = v0 cos(pi x / L) at t = 0: over a
     quarter period the kinetic energy goes into strain energy (internal) and the total
     stays within 1e-3 of the initial one."""
-    nx, ny, dx = 120, 4, 0.01
-    L = nx * dx
-    nid, lines = 0, []
-    vel = []
-    for j in range(ny):
-        for i in range(nx):
-            nid += 1
-            x, y = (i + 0.5) * dx, (j + 0.5) * dx
-            lines.append(f"{nid:>8d}{x:>16.8e}{y:>16.8e}")
-            vel.append(f10(nid, float(np.cos(np.pi * x / L))))
-    quarter = 0.25 * 2 * L / C_L
-    deck = ["*KEYWORD", "*CONTROL_TERMINATION", f10(quarter), "*CONTROL_SPH",
-            f10(1, None, None, 2), "*DATABASE_BINARY_D3PLOT", f10(quarter / 4),
-            "*DATABASE_GLSTAT", f10(quarter / 20), "*PART", "bar", f10(1, 1, 1),
-            "*SECTION_SPH", f10(1, 1.2), "*MAT_ELASTIC", f10(1, RO, E, NU),
-            "*BOUNDARY_SPH_SYMMETRY_PLANE", f10(0.0, 0.0, 0.0, 0.0, 1.0, 0.0),
-            f10(0.0, ny * dx, 0.0, 0.0, ny * dx - 1.0, 0.0), "*NODE", *lines,
-            "*ELEMENT_SPH", *(f"{k:>8d}{1:>8d}{RO * dx * dx:>16.8e}" for k in range(1, nid + 1)),
-            "*INITIAL_VELOCITY_NODE", *vel, "*END"]
-    p = tmp_path / "mode.k"
-    p.write_text("\n".join(deck) + "\n")
-    r = sphdyna("run", p, "--out", tmp_path / "o")
+    r = sphdyna("run", V.mode_deck(tmp_path / "mode.k"), "--out", tmp_path / "o")
     assert r.returncode == 0, r.stderr
-    rows = list(csv.DictReader(open(tmp_path / "o" / "mode_glstat.csv")))
-    te = np.array([float(r["total_energy"]) for r in rows])
+    rows = V.glstat(tmp_path / "o", "mode")
     ke = np.array([float(r["kinetic_energy"]) for r in rows])
     assert ke[-1] < 0.2 * ke[0]   # a quarter period: the energy is in the stress field
-    assert np.max(np.abs(te - te[0])) < 1e-3 * te[0], (te - te[0]) / te[0]
+    assert V.energy_drift(rows) < 1e-3
     assert all(float(r["plastic_work"]) == 0.0 for r in rows)
 
 
@@ -466,3 +409,20 @@ def test_johnson_cook_copper_rod_hits_a_wall(tmp_path):
     assert heat == pytest.approx(wp, rel=1e-9)
     assert m.point_data["effective_plastic_strain"].max() > 0.05
     assert not m.point_data["failed"].any()
+
+
+
+# ------------------------------------------------------------------ the tensile instability
+
+@pytest.mark.slow
+def test_rubber_rings_break_without_and_keep_with_artificial_stress(tmp_path):
+    """decks/rubber_rings_2d.k (Gray, Monaghan & Swift 2001): standard SPH pairs and tears
+    the rings in tension, and the run warns, naming the cure; with the artificial stress
+    (eps 0.3) the lattice holds. Measured: 7.4 % paired, minimum pair 0.017 x initial
+    without; 0.0 %, 0.62 x with."""
+    plain, _ = V.run_rings(str(tmp_path / "plain"), 0.0)
+    cured, _ = V.run_rings(str(tmp_path / "cured"), 0.3)
+    assert plain.ok and cured.ok, (plain.message, cured.message)
+    assert plain.paired > 2.0 and plain.pairing_warned
+    assert any("artificial_stress = 0.3" in w for w in plain.warnings)
+    assert cured.paired < 0.5 and not cured.pairing_warned and cured.min_pair > 0.3

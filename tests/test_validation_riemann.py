@@ -12,8 +12,8 @@ def close(value, ref, decimals):
     return abs(value - ref) <= max(1e-5 * abs(ref), 0.5 * 10.0 ** -decimals * (1 + 1e-9))
 
 
-def test_sod_star_state_matches_the_shared_readme():
-    # /work/shared/data/README.md (copied numbers): Sod, gamma 1.4, x0 = 0.5, t = 0.2
+def test_sod_star_state_matches_the_published_values():
+    # the published exact solution of Sod's problem: gamma 1.4, x0 = 0.5, t = 0.2
     s = riemann.solve(riemann.SOD_LEFT, riemann.SOD_RIGHT, 1.4)
     assert not s.left_shock and s.right_shock
     for value, ref in [(s.p, 0.303130), (s.u, 0.927453), (s.rho_l, 0.426319),

@@ -246,7 +246,9 @@ SPH test, a water column on a plate), and what sphdyna does with each:
 * `*SECTION_SPH_USER`: read like `*SECTION_SPH` with `user=True`. The smoothing length
   then comes from a Python function the deck names in a comment line anywhere:
   `$ sphdyna: user_h = module:function` (stored as `Scene.user_h`; the module is looked up
-  next to the deck, `Scene.deck_dir`). Any other `$ sphdyna:` line is an error.
+  next to the deck, `Scene.deck_dir`). `$ sphdyna: artificial_stress = EPS` (a number in
+  [0, 1] or `&PARAMETER`) switches on Monaghan's artificial stress for the parts with
+  strength (docs/theory.md, *Solids*). Any other `$ sphdyna:` line is an error.
 * `*SECTION_SPH_INTERACTION` is read as `*SECTION_SPH` (`interaction=True`).
 
 ## Keywords

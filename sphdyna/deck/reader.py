@@ -25,6 +25,7 @@ CONTROL = {"KEYWORD", "TITLE", "END", "INCLUDE", "PARAMETER", "PARAMETER_EXPRESS
 _DFLAG = {1: (True, False), 2: (True, True), 4: (False, True), 5: (False, False)}
 _PARAM_TYPES = {"R": float, "I": int, "C": str}
 _USER_H = re.compile(r"^\$\s*sphdyna:\s*user_h\s*=\s*(\S+)\s*$", re.I)
+_ART_STRESS = re.compile(r"^\$\s*sphdyna:\s*artificial_stress\s*=\s*(\S+)\s*$", re.I)
 
 
 def effective_width(width: int, long: bool, i10: bool) -> int:
@@ -57,6 +58,7 @@ class DeckReader:
         self.dflag = 0                           # no *PARAMETER_DUPLICATION: duplicates are errors
         self.notes: list[str] = []
         self.user_h = None
+        self.artificial_stress = None   # (text, file, line) of the directive
         self.files: list[str] = []
         self.singles: dict[str, object] = {}
         self.dicts: dict[str, dict] = {}
@@ -77,6 +79,20 @@ class DeckReader:
                 raise InputError(f"parameter override {name!r} is not defined by any "
                                  "*PARAMETER in the deck", file=self.path, line=1)
         return self._scene()
+
+    def _artificial_stress(self):
+        if self.artificial_stress is None:
+            return 0.0
+        text, file, line = self.artificial_stress
+        try:
+            eps = self._param_value(text, float) if text.startswith(("&", "-&")) \
+                else parse_float(text)
+        except ValueError as exc:
+            raise InputError(f"artificial_stress: {exc}", file=file, line=line) from None
+        if not 0.0 <= eps <= 1.0:
+            raise InputError(f"artificial_stress {eps:g}: expected a factor in [0, 1] "
+                             "(Gray et al. 2001 use 0.3)", file=file, line=line)
+        return eps
 
     def _file_index(self, path):
         if path not in self.files:
@@ -106,6 +122,11 @@ class DeckReader:
             self._block(block)
 
     def _directive(self, d):
+        ma = _ART_STRESS.match(d.text.strip())
+        if ma:
+            # a number or &PARAMETER, resolved once the deck is read (parameters may follow)
+            self.artificial_stress = (ma.group(1), d.file, d.line)
+            return
         mt = _USER_H.match(d.text.strip())
         if mt:
             spec = mt.group(1)
@@ -115,7 +136,8 @@ class DeckReader:
             self.user_h = spec
             return
         raise InputError(f"unknown sphdyna directive {d.text.strip()!r} "
-                         "(known: '$ sphdyna: user_h = module:function')",
+                         "(known: '$ sphdyna: user_h = module:function', "
+                         "'$ sphdyna: artificial_stress = 0.3')",
                          file=d.file, line=d.line)
 
     # ------------------------------------------------------------ one keyword
@@ -531,6 +553,7 @@ class DeckReader:
             deck_dir=os.path.dirname(os.path.abspath(self.path)),
             parameters={self.param_names[k]: v for k, v in self.params.items()},
             warnings=warnings, user_h=self.user_h, loc=(self.path, 1),
+            artificial_stress=self._artificial_stress(),
             skipped=list(self.skipped), unmodelled=list(self.unmodelled),
             unmodelled_ids=dict(self.unmodelled_ids), **kwargs,
         )

@@ -69,6 +69,7 @@ class Simulation:
         self.body3 = np.zeros(3)
         self.q_peak = float(kernels.Q_PEAK[cfg.kern])
         self.packed = np.empty((0, forces.NPACK))
+        self._no_dp = np.zeros(1)
         self._buf = np.empty((0, 0, forces.NACC))
         self._update_windows(force=True)
         if cfg.maxv < 1e15:
@@ -185,14 +186,22 @@ class Simulation:
                              self.body3, self.q_peak, self._pair_buffer(n), self.acc,
                              self.drho, self.de, self.divv, self.nnb)
         else:
+            with_as = cfg.artificial_stress > 0.0
+            if with_as:
+                solid.artificial_stress(n, sol.S, self.p_all, st.rho, sol.G,
+                                        cfg.artificial_stress, sol.R_all)
             if self.g_src.shape[0]:
                 solid.mirror_ghost_stress(n, self.g_src, self.g_R, sol.S_all)
+                if with_as:
+                    solid.mirror_ghost_stress(n, self.g_src, self.g_R, sol.R_all)
+            # each row's spacing (m/rho)^(1/d), for the artificial stress's W(dp)
+            dp = self.packed[:, forces.PVOL] ** (1.0 / cfg.dim) if with_as else self._no_dp
             solid.stress_pass(n, self.nl.start, self.nl.nbr, self.packed, sol.S_all, cfg.dim,
                               self.pid_all, self.active_all, all_active, cfg.supp, cfg.kern,
                               cfg.alpha, cfg.beta, cfg.with_av, cfg.with_visc,
                               cfg.with_energy, cfg.cross_parts, cfg.delta, st.diffuse,
                               st.rho0, st.c0sq, self.body3, self.q_peak, self.acc, self.drho,
-                              self.de, self.divv, self.nnb, sol.L)
+                              self.de, self.divv, self.nnb, sol.L, with_as, sol.R_all, dp)
             solid.stress_rate(n, sol.L, sol.S, sol.G, self.active, sol.sdot, sol.eps_dot)
         self.timers["pairs"] += time.perf_counter() - t0
 
@@ -425,13 +434,23 @@ class Simulation:
             if part.pid in self.warned_pairing or frac[k] <= monitor.PAIRED_FRACTION:
                 continue
             self.warned_pairing.add(part.pid)
-            out.append(
-                f"part {part.pid} is pairing: {100 * frac[k]:.1f} % of its particles have a "
-                f"neighbour closer than {monitor.PAIRED:g} x their spacing (m/rho)^(1/{cfg.dim}) "
-                f"(minimum pair distance {dmin:.3g}, initially {self.pair0:.3g}). This is the "
-                f"pairing (tensile) instability of the kernel at large h: lower CSLH (now "
-                f"{part.cslh:g}; the cubic spline keeps a lattice up to about 1.2) or use the "
-                "quintic kernel (SPHKERN = 1 in *SECTION_SPH, CSLH about 1.0)")
+            head = (f"part {part.pid} is pairing: {100 * frac[k]:.1f} % of its particles have a "
+                    f"neighbour closer than {monitor.PAIRED:g} x their spacing "
+                    f"(m/rho)^(1/{cfg.dim}) (minimum pair distance {dmin:.3g}, initially "
+                    f"{self.pair0:.3g}). ")
+            if part.solid and cfg.artificial_stress <= 0.0:
+                out.append(head + "In a solid this is the tensile instability of SPH (Swegle "
+                           "et al. 1995): add the deck line '$ sphdyna: artificial_stress = "
+                           "0.3' (Monaghan's artificial stress; docs/theory.md)")
+            elif part.solid:
+                out.append(head + "In a solid this is the tensile instability of SPH: raise "
+                           f"artificial_stress (now {cfg.artificial_stress:g}; Gray et al. "
+                           f"use 0.3) or lower CSLH (now {part.cslh:g})")
+            else:
+                out.append(head + "This is the pairing (tensile) instability of the kernel at "
+                           f"large h: lower CSLH (now {part.cslh:g}; the cubic spline keeps a "
+                           "lattice up to about 1.2) or use the quintic kernel (SPHKERN = 1 in "
+                           "*SECTION_SPH, CSLH about 1.0)")
         return dmin, self.pair0, float(frac.max()) if frac.size else 0.0, out
 
 

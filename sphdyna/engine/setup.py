@@ -54,6 +54,7 @@ class PartInfo:
     hmin: float
     hmax: float
     sphini: float
+    solid: bool = False
 
 
 @dataclass
@@ -97,6 +98,7 @@ class RunConfig:
     user_parts: np.ndarray = None  # per part index: h from the user hook
     title: str = ""
     notes: list = field(default_factory=list)
+    artificial_stress: float = 0.0  # Monaghan's epsilon for solids (0 = off)
 
 
 @dataclass
@@ -420,7 +422,7 @@ def build(scene, user_h=None) -> tuple[RunConfig, State]:
         sel = part_index == k
         parts.append(PartInfo(pid, scene.parts[pid].title, int(sel.sum()), float(mass[sel].sum()),
                               float(h0_part[k]), float(cslh[k]), float(hminf[k]),
-                              float(hmaxf[k]), float(sphini[k])))
+                              float(hmaxf[k]), float(sphini[k]), bool(G_p[k] > 0)))
 
     hook = None
     spec = user_h or scene.user_h
@@ -460,6 +462,7 @@ def build(scene, user_h=None) -> tuple[RunConfig, State]:
         dim=dim, kern=kern, supp=supp, tssfac=tss, dtinit=ts.dtinit, tssfac_curve=tss_curve,
         dt_max_curve=_curve(scene, ts.lctm), dtmin=term.dtmin if term is not None else 0.0,
         maxv=sph.maxv if sph.maxv > 0 else 1e15, ierod=int(sph.ierod),
+        artificial_stress=float(scene.artificial_stress),
         endtim=endtim,
         endcyc=endcyc, deriv=int(sph.deriv), alpha=alpha, beta=beta,
         with_av=(alpha > 0 or beta > 0), with_visc=bool(np.any(mu_p > 0)),

@@ -26,7 +26,7 @@ import numpy as np
 from numba import njit, prange
 
 from .forces import PC, PH, PPR, PRHO, PV, PVISC, PVOL, PX
-from .kernels import dwdr_over_r, dwdr_over_r_cubic_ih
+from .kernels import dwdr_over_r, dwdr_over_r_cubic_ih, w
 
 # Voigt index of tensor component (a, b)
 _V = ((0, 3, 5), (3, 1, 4), (5, 4, 2))
@@ -35,10 +35,13 @@ _V = ((0, 3, 5), (3, 1, 4), (5, 4, 2))
 @njit(cache=True, parallel=True, fastmath=True)
 def stress_pass(n, start, nbr, P, S, dim, pid, active, all_active, supp, kern, alpha, beta,
                 with_av, with_visc, with_energy, cross_parts, delta, diffuse, rho0, c0sq, body,
-                qpk, acc, drho, de, divv, nnb, L):
+                qpk, acc, drho, de, divv, nnb, L, with_as, R, dp):
     """Every real row i gathers over all its neighbours (fluid rows have S = 0, so a mixed
     scene is one pass). P: the packed state (forces.pack); S: deviatoric stress of all rows,
-    ghosts mirrored. Writes acc, drho, de, divv, nnb and L[i] = grad v (row-major 3 x 3)."""
+    ghosts mirrored. Writes acc, drho, de, divv, nnb and L[i] = grad v (row-major 3 x 3).
+    with_as: Monaghan's artificial stress R (``artificial_stress``) enters each pair as
+    f^4 (R_i + R_j), f = W(r) / W(dp), dp the rows' mean spacing (Monaghan 2000; Gray,
+    Monaghan & Swift 2001, eq. 23)."""
     for i in prange(n):
         ax = 0.0
         ay = 0.0
@@ -130,6 +133,15 @@ def stress_pass(n, start, nbr, P, S, dim, pid, active, all_active, supp, kern, a
                 txy = sxy + S[j, 3] * jr2
                 tyz = syz + S[j, 4] * jr2
                 tzx = szx + S[j, 5] * jr2
+                if with_as:
+                    f = w(r, hij, dim, kern) / w(0.5 * (dp[i] + dp[j]), hij, dim, kern)
+                    f4 = f * f * f * f
+                    txx += f4 * (R[i, 0] + R[j, 0])
+                    tyy += f4 * (R[i, 1] + R[j, 1])
+                    tzz += f4 * (R[i, 2] + R[j, 2])
+                    txy += f4 * (R[i, 3] + R[j, 3])
+                    tyz += f4 * (R[i, 4] + R[j, 4])
+                    tzx += f4 * (R[i, 5] + R[j, 5])
                 fx = txx * gx + txy * gy + tzx * gz
                 fy = txy * gx + tyy * gy + tyz * gz
                 fz = tzx * gx + tyz * gy + tzz * gz
@@ -409,6 +421,67 @@ def jc_return(n, S, eps_p, G, jc_row, jc, rho, p, pcut, eps_dot, temp, dmg, fail
             pcut[i] = 0.0
 
 
+@njit(cache=True)
+def _jacobi_eig(A):
+    """Eigenvalues and eigenvectors (columns) of a symmetric 3 x 3 by cyclic Jacobi
+    rotations (Golub & Van Loan, section 8.5)."""
+    a = A.copy()
+    V = np.eye(3)
+    for _ in range(30):
+        off = a[0, 1] ** 2 + a[0, 2] ** 2 + a[1, 2] ** 2
+        if off <= 1e-30 * (a[0, 0] ** 2 + a[1, 1] ** 2 + a[2, 2] ** 2) or off == 0.0:
+            break
+        for p_ in range(2):
+            for q_ in range(p_ + 1, 3):
+                if a[p_, q_] == 0.0:
+                    continue
+                theta = (a[q_, q_] - a[p_, p_]) / (2.0 * a[p_, q_])
+                t = (1.0 if theta >= 0 else -1.0) / (abs(theta) + np.sqrt(theta * theta + 1.0))
+                c = 1.0 / np.sqrt(t * t + 1.0)
+                sn = t * c
+                for k in range(3):
+                    akp = a[k, p_]
+                    akq = a[k, q_]
+                    a[k, p_] = c * akp - sn * akq
+                    a[k, q_] = sn * akp + c * akq
+                for k in range(3):
+                    apk = a[p_, k]
+                    aqk = a[q_, k]
+                    a[p_, k] = c * apk - sn * aqk
+                    a[q_, k] = sn * apk + c * aqk
+                for k in range(3):
+                    vkp = V[k, p_]
+                    vkq = V[k, q_]
+                    V[k, p_] = c * vkp - sn * vkq
+                    V[k, q_] = sn * vkp + c * vkq
+    return np.array([a[0, 0], a[1, 1], a[2, 2]]), V
+
+
+@njit(cache=True, parallel=True)
+def artificial_stress(n, S, p, rho, G, eps, R):
+    """Monaghan's artificial stress (Monaghan 2000; Gray et al. 2001, eq. 21): in the
+    principal frame of sigma = S - p I, R^a = -eps sigma^a / rho^2 where sigma^a > 0
+    (tension), else 0; rotated back. Only rows with strength (G > 0) get one."""
+    for i in prange(n):
+        for c in range(6):
+            R[i, c] = 0.0
+        if G[i] <= 0.0:
+            continue
+        T = np.empty((3, 3))
+        for a in range(3):
+            for b in range(3):
+                T[a, b] = S[i, _V[a][b]] - (p[i] if a == b else 0.0)
+        lam, Q = _jacobi_eig(T)
+        k = -eps / (rho[i] * rho[i])
+        for a in range(3):
+            for b in range(a, 3):
+                v = 0.0
+                for c in range(3):
+                    if lam[c] > 0.0:
+                        v += Q[a, c] * k * lam[c] * Q[b, c]
+                R[i, _V[a][b]] = v
+
+
 @njit(cache=True, parallel=True)
 def solid_sound_speed(n, G, rho, c):
     """c^2 = c_eos^2 + 4 G / (3 rho): the longitudinal wave speed of an elastic solid."""
@@ -478,6 +551,7 @@ class SolidState:
         self.dwp = np.zeros(n)
         self.plastic_work = 0.0
         self.S_all = self.S
+        self.R_all = np.zeros((n, 6))   # artificial stress, ghosts mirrored
 
     def permute(self, order):
         for name in self.PER_PARTICLE:
@@ -489,3 +563,4 @@ class SolidState:
         full[:n] = self.S
         self.S_all = full
         self.S = full[:n]
+        self.R_all = np.zeros((n + g, 6))

@@ -72,6 +72,9 @@ class Scene:
     # after validate(collect=True): every refusal found, unmodelled keywords first
     problems: list = field(default_factory=list)
     user_h: str | None = None
+    # `$ sphdyna: artificial_stress = EPS`: Monaghan's cure of the tensile instability for
+    # parts with strength (docs/theory.md); 0 = off
+    artificial_stress: float = 0.0
     # where *TITLE and friends were written, for error messages about the deck as a whole
     loc: tuple[str, int] = ("", 0)
 

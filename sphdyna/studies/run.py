@@ -163,8 +163,7 @@ def write_report(runs, path, img_rel, glyph_scale, overrides, threads, gifs):
     L = []
     L.append("# The two container studies (small h against varying h)\n")
     L.append("Written by `make studies` (`python -m sphdyna.studies.run`); every number and "
-             "picture below comes from that run. The specification is "
-             "`shared/spec/smoothing-length.md`, section \"The two reference studies\".\n")
+             "picture below comes from that run.\n")
     L.append("## The scene\n")
     L.append("Water (`*MAT_NULL` RO = 1000 + `*EOS_MURNAGHAN` GAMMA = 7, K0 = RO c0^2/7 with "
              "c0 = 10 sqrt(g H)) stands H = 0.5 m deep in an open container of frictionless "

@@ -120,9 +120,12 @@ def run_deck(deck, out_dir, params=None, end_time=None, timeout=900):
             res.paired = float(m.group(3))
         if ln.startswith("warning:") and " is pairing: " in ln:
             res.pairing_warned = True
-    pvd = os.path.join(out_dir, stem + ".pvd")
-    if os.path.exists(pvd):
-        res.states = read_pvd(pvd)
+    # a run that failed leaves its states listed in the partial series
+    for name in (stem + ".pvd", stem + ".partial.pvd"):
+        pvd = os.path.join(out_dir, name)
+        if os.path.exists(pvd):
+            res.states = read_pvd(pvd)
+            break
     return res
 
 

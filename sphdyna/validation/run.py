@@ -21,6 +21,7 @@ import time
 import numpy as np
 
 from . import cases, riemann
+from . import solids as solids_mod
 
 DOCS = os.path.join(cases.ROOT, "docs")
 IMG = os.path.join(DOCS, "img")
@@ -168,6 +169,26 @@ def stability_cases(out):
             f"warned {r.pairing_warned}")
     res["pairing"] = pairs
     return res
+
+
+def plot_rings(rings, path):
+    """The rubber rings at the end, without and with the artificial stress, side by side."""
+    plt = _plt()
+    fig, axs = plt.subplots(1, 2, figsize=(9.6, 4.0), sharey=True, layout="constrained")
+    for ax, (eps, (r, (pts, pd))) in zip(axs, sorted(rings.items())):
+        if pts is None:
+            continue
+        sc = ax.scatter(pts[:, 0], pts[:, 1], s=1.2, c=pd["von_mises"] / 1e6, cmap="viridis",
+                        vmin=0, vmax=1.5)
+        label = "standard SPH" if eps == 0 else f"artificial stress {eps:g}"
+        ax.set_title(f"{label}\npaired {r.paired:.1f} %, min pair {r.min_pair:.2g} x initial",
+                     fontsize=9)
+        ax.set_aspect("equal")
+        ax.set_xlabel("x [m]")
+    axs[0].set_ylabel("y [m]")
+    fig.colorbar(sc, ax=axs, label="von Mises stress [MPa]", shrink=0.8)
+    fig.savefig(path, dpi=110, bbox_inches="tight")
+    plt.close(fig)
 
 
 def plot_pairing(pairs, path):
@@ -454,7 +475,7 @@ def tank_table(a, opts, nz):
                  lambda r: (f"{100 * r.rms:.2f} %", f"{100 * r.max_err:.2f} %"))
 
 
-def write_page(path, sod, dam, tank, tank3, stab, chart, timings, total):
+def write_page(path, sod, dam, tank, tank3, stab, chart, timings, total, solids=None):
     sod_main, sod_smooth, sod_opts = sod
     dam_runs, dam_opts, dam_walls = dam
     tank_main, tank_opts = tank
@@ -505,7 +526,7 @@ def write_page(path, sod, dam, tank, tank3, stab, chart, timings, total):
       "it against the numbers below and against Toro's Table 4.3 (tests 2 = the 123 problem, "
       "3, 4, 5).")
     a("")
-    a("| Sod, γ = 1.4, x0 = 0.5 | this solver | reference (/work/shared/data/README.md) |")
+    a("| Sod, γ = 1.4, x0 = 0.5 | this solver | reference (the published exact values of Sod's problem) |")
     a("|---|---|---|")
     for name, v, ref in riemann_table():
         a(f"| {name} | {v:.6f} | {ref} |")
@@ -719,10 +740,10 @@ def write_page(path, sod, dam, tank, tank3, stab, chart, timings, total):
     a("**Time step too large**, `decks/unstable_tssfac.k` (TSSFAC = 6; "
       "`tests/test_run_basics.py::test_blow_up_stops_cleanly_and_keeps_written_states`): "
       f"exit {'0 (did not blow up: check the deck)' if blow.ok else 'code 3'}, "
-      f"{len(blow.states)} states listed in the PVD, {readable} of them with finite values; "
+      f"{len(blow.states)} states listed in the partial PVD, {readable} of them with finite values; "
       "the message:")
     a("")
-    a("> " + blow.message)
+    a("> " + blow.message.replace(cases.ROOT + os.sep, ""))  # paths relative to the project
     a("")
     pairs = stab["pairing"]
     a("**Pairing**, `decks/pairing_cubic_2d.k` (still water, the cubic spline at CSLH = 1.5, "
@@ -751,6 +772,55 @@ def write_page(path, sod, dam, tank, tank3, stab, chart, timings, total):
       "neighbours at r/h = 1, outside its own unstable range. Sod's compressed gas (above) and "
       "the CSLH = 2.0 chart points are the same instability met in the validation cases.")
     a("")
+    # ---------------------------------------------------------------- solids
+    if solids:
+        a("## Solids")
+        a("")
+        a("Each case a deck and a test (`tests/test_run_solids.py`); the equations are in "
+          "docs/theory.md, *Solids*.")
+        a("")
+        w = solids["wave"]
+        a(f"**Elastic wave speed**: a steel strip 1.2 m long between symmetry planes "
+          "(uniaxial strain), its first 0.1 m thrown at 1 m/s into the rest "
+          "(`sphdyna.validation.solids.bar_deck`, 240 x 4 particles): the front (where the "
+          f"bar reaches v0/4) travels at {w['speed']:.0f} m/s against "
+          f"c = sqrt((K + 4G/3)/rho) = {solids_mod.C_L:.0f} m/s: "
+          f"{100 * (w['speed'] / solids_mod.C_L - 1):+.1f} % (test: within 2 %).")
+        a("")
+        m = solids["mode"]
+        a(f"**Energy of an elastic case**: the same free bar in its first mode, "
+          "v = cos(pi x / L), over a quarter period (the kinetic energy falls to "
+          f"{m['ke']:.1e} of its start, into the stress field): the total energy is kept to "
+          f"{m['drift']:.1e} of the initial one (test: 1e-3).")
+        a("")
+        u = solids["unit"]
+        if "ke0" in u:
+            a("**LS-DYNA's 2D SPH unit test** (`tests/decks/unit_test_2d.k`, written on the "
+              "public deck LS-DYNA R12.2.1 ran: 25 aluminium particles, "
+              "`*MAT_PLASTIC_KINEMATIC`, 50 into a rigid wall), run unchanged: kinetic "
+              f"energy {u['ke0']:.4g} -> {u['ke']:.2g}, plastic work {u['wp']:.4g} "
+              f"({100 * u['wp'] / u['ke0']:.0f} % of the start; the rest is elastic and "
+              f"viscous heat), total energy kept to {u['drift']:.1e}, rebound "
+              f"{u['rebound']:+.3f} ({100 * abs(u['rebound']) / 50:.2f} % of the impact speed), "
+              f"peak effective plastic strain {u['epsp']:.3f}, {u['cycles']} cycles (LS-DYNA: "
+              "640; our CFL factor 0.3 gives a step five times smaller than its SPH step). "
+              "h0 = 0.24765 is LS-DYNA's 0.2476504 (`tests/test_deck_corpus.py`).")
+            a("")
+        rings = solids["rings"]
+        a("**The tensile instability**, `decks/rubber_rings_2d.k` (Gray, Monaghan & Swift "
+          "2001: two elastic rings meet head on at 0.059 c each). Standard SPH breaks them "
+          "apart in tension; Monaghan's artificial stress (`$ sphdyna: artificial_stress = "
+          "&AS`, `-p AS=0.3`) keeps them whole and they bounce. The run detects the failure: "
+          "the solid part pairs and the log says what to change.")
+        a("")
+        a("| run | paired at the end | min pair distance / initial | warned |")
+        a("|---|---|---|---|")
+        for eps, (r, _) in sorted(rings.items()):
+            a(f"| {'standard SPH' if eps == 0 else f'artificial stress {eps:g}'} | "
+              f"{r.paired:.1f} % | {r.min_pair:.3g} | {'yes' if r.pairing_warned else 'no'} |")
+        a("")
+        a("![rings](img/validation_rings.png)")
+        a("")
     a("## Commands and run times")
     a("")
     a("```")
@@ -801,6 +871,11 @@ def main(argv=None):
     t0 = time.perf_counter()
     stab = stability_cases(args.out)
     timings["stability"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    say("solids ...")
+    solid_res = solids_mod.run_all(args.out)
+    timings["solids"] = time.perf_counter() - t0
+    plot_rings(solid_res["rings"], os.path.join(IMG, "validation_rings.png"))
     plot_pairing(stab["pairing"], os.path.join(IMG, "validation_pairing.png"))
     if sod[0].x is not None:
         plot_sod(sod[0], os.path.join(IMG, "validation_sod.png"))
@@ -824,7 +899,7 @@ def main(argv=None):
             plot_chart(chart, case, title, os.path.join(IMG, f"validation_chart_{case}.png"))
     total = time.perf_counter() - t_all
     write_page(os.path.join(DOCS, "validation.md"), sod, dam, tank, tank3, stab, chart,
-               timings, total)
+               timings, total, solid_res)
     say(f"wrote docs/validation.md ({total:.0f} s)")
     return 0
 
