@@ -184,27 +184,50 @@ def check(deck, as_json, params):
 @click.option("--user-h", default=None, metavar="MODULE:FUNCTION",
               help="smoothing-length function for *SECTION_SPH_USER parts")
 @click.option("-q", "--quiet", is_flag=True, help="warnings and errors only")
+@click.option("--ncpu", type=int, default=None, metavar="N",
+              help="threads (LS-DYNA's ncpu=; default: NUMBA_NUM_THREADS or every core)")
 @_guard
-def run(deck, out_dir, params, end_time, user_h, quiet):
-    """Run DECK and write a VTU time series (+ PVD) and a glstat CSV."""
+def run(deck, out_dir, params, end_time, user_h, quiet, ncpu):
+    """Run DECK and write a VTU time series (+ PVD), a glstat CSV, the log and a run
+    record (<stem>.log, <stem>_run.json)."""
     from . import runner
     from .engine import setup
+    threads = _threads(ncpu)
     scene = _read(deck, params)
-    log = runner.Log(quiet=quiet)
-    for w in scene.warnings:
-        log.warn(w)
     stem = os.path.splitext(os.path.basename(deck))[0]
     out_dir = out_dir or os.path.join("out", stem)
     cfg, st = setup.build(scene, user_h=user_h)
-    for note in cfg.notes:
-        log.warn(note)
     _output_folder(out_dir)
+    record = runner.RunRecord(out_dir, stem, deck, _overrides(params), threads, scene, cfg, st)
+    log = runner.Log(quiet=quiet, file=os.path.join(out_dir, f"{stem}.log"))
+    for w in list(scene.warnings) + list(cfg.notes):
+        log.warn(w)
     signal.signal(signal.SIGTERM, _terminate)  # a batch system's stop: like Ctrl-C
     if hasattr(signal, "SIGXFSZ"):
         # a file-size limit (ulimit -f) is an OSError to report, not a signal that kills
         signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
-    runner.run(cfg, st, out_dir, stem, log, end_time=end_time)
+    try:
+        runner.run(cfg, st, out_dir, stem, log, end_time=end_time, record=record)
+    except BaseException as exc:
+        record.finish(exc, log)
+        raise
     log.info(f"wrote {os.path.join(out_dir, stem + '.pvd')}")
+    record.finish(None, log)
+
+
+def _threads(ncpu):
+    """Apply --ncpu: at most the threads numba started with (NUMBA_NUM_THREADS)."""
+    import numba
+    top = numba.config.NUMBA_NUM_THREADS
+    if ncpu is None:
+        return numba.get_num_threads()
+    if ncpu < 1:
+        raise InputError(f"--ncpu {ncpu}: give 1 or more threads")
+    if ncpu > top:
+        raise InputError(f"--ncpu {ncpu}: at most {top} threads here (NUMBA_NUM_THREADS, "
+                         "the cores by default)")
+    numba.set_num_threads(ncpu)
+    return ncpu
 
 
 def _output_folder(path):

@@ -25,13 +25,28 @@ class Interrupted(KeyboardInterrupt):
 class Log:
     """A progress bar on a terminal, one line per state otherwise; warnings always.
 
-    A closed stream (``sphdyna run ... 2>&1 | head``) silences the log; the run goes on."""
+    A closed stream (``sphdyna run ... 2>&1 | head``) silences the log; the run goes on.
+    ``file``: the whole log is also written there, every line with its wall-clock time."""
 
-    def __init__(self, stream=None, quiet=False):
+    def __init__(self, stream=None, quiet=False, file=None):
         self.stream = stream or sys.stderr
         self.tty = hasattr(self.stream, "isatty") and self.stream.isatty()
         self.quiet = quiet
         self._bar = False
+        self._t0 = _time.perf_counter()
+        self.file = open(file, "w") if file else None
+        self.warnings: list[str] = []
+
+    def _keep(self, line):
+        if self.file is not None:
+            self.file.write(f"{_time.strftime('%Y-%m-%d %H:%M:%S')} "
+                            f"{_time.perf_counter() - self._t0:9.2f}s  {line}\n")
+            self.file.flush()
+
+    def close(self):
+        if self.file is not None:
+            self.file.close()
+            self.file = None
 
     def _write(self, text, flush=True):
         try:
@@ -50,12 +65,15 @@ class Log:
             self.tty = False
 
     def info(self, msg):
+        self._keep(msg)
         if self.quiet:
             return
         self._clear()
         self._write(msg + "\n")
 
     def warn(self, msg):
+        self._keep(f"warning: {msg}")
+        self.warnings.append(msg)
         self._clear()
         self._write(f"warning: {msg}\n")
 
@@ -76,19 +94,80 @@ class Log:
             self._write("\r\033[K", flush=False)
 
 
+class RunRecord:
+    """DIR/<stem>_run.json: how a results folder was made (sphdyna's d3hsp in spirit)."""
+
+    def __init__(self, out_dir, stem, deck, overrides, threads, scene, cfg, st):
+        import hashlib
+        import importlib.metadata
+        self.path = os.path.join(out_dir, f"{stem}_run.json")
+        with open(deck, "rb") as fh:
+            digest = hashlib.sha256(fh.read()).hexdigest()
+        try:
+            version = importlib.metadata.version("sphdyna")
+        except importlib.metadata.PackageNotFoundError:
+            version = "unknown"
+        self.data = {
+            "sphdyna": version, "deck": os.path.abspath(deck), "deck_sha256": digest,
+            "overrides": dict(overrides), "parameters": dict(scene.parameters),
+            "threads": threads, "started": _time.strftime("%Y-%m-%dT%H:%M:%S%z"),
+            "dimension": cfg.dim, "particles": int(st.n),
+            "parts": [dict(pid=p.pid, title=p.title, particles=p.count, mass=p.mass,
+                           h0=p.h0, cslh=p.cslh, hmin=p.hmin, hmax=p.hmax,
+                           solid=p.solid) for p in cfg.parts],
+            "physics": {"pass": "solid" if st.solid is not None else "fluid",
+                        "kernel": cfg.kern, "deriv": cfg.deriv,
+                        "bulk_viscosity": {"Q1": cfg.beta, "Q2": cfg.alpha},
+                        "artificial_stress": cfg.artificial_stress,
+                        "energy_equation": cfg.with_energy, "walls": int(cfg.plane_p.shape[0]),
+                        "body_loads": len(cfg.body_loads)},
+            "end_time": cfg.endtim,
+        }
+        self._t0 = _time.perf_counter()
+
+    def progress(self, sim, states):
+        self.data.update(time=sim.t, cycles=sim.cycle, states=states)
+
+    def finish(self, exc, log):
+        """Write the record with the run's outcome (exc None: success), atomically."""
+        import json
+        if exc is None:
+            status, message = 0, "normal termination"
+        elif isinstance(exc, Interrupted):
+            status = 143 if exc.signal_name == "SIGTERM" else 130
+            message = f"{exc.signal_name.lower()}: interrupted"
+        elif isinstance(exc, RunError):
+            status, message = 3, str(exc)
+        else:
+            status, message = (2 if type(exc).__name__ in ("InputError", "InputErrors")
+                               else 1), f"{type(exc).__name__}: {exc}"
+        self.data.update(exit_status=status, message=message, warnings=list(log.warnings),
+                         wall_s=round(_time.perf_counter() - self._t0, 3))
+        if exc is not None:
+            log._keep(f"error: {message}")
+        log.close()
+        tmp = self.path + ".part"
+        try:
+            with open(tmp, "w") as fh:
+                json.dump(self.data, fh, indent=1, default=float)
+            os.replace(tmp, self.path)
+        except OSError:
+            pass  # the folder is gone or full: the exit status says what happened
+
+
 def _next_time(t, interval):
     """The first multiple of ``interval`` after ``t`` (an output time LS-DYNA would reach
     next: a state is written at the first cycle at or past it, never more than one a cycle)."""
     return (math.floor(t / interval + 1e-9) + 1) * interval
 
 
-def run(cfg, st, out_dir, stem, log: Log, end_time=None):
+def run(cfg, st, out_dir, stem, log: Log, end_time=None, record=None):
     if end_time is not None:
         cfg.endtim = float(end_time)
     if cfg.endtim <= 0 and cfg.endcyc <= 0:
         raise RunError("nothing to run: ENDTIM and ENDCYC of *CONTROL_TERMINATION are both 0")
     os.makedirs(out_dir, exist_ok=True)
-    clear_run_files(out_dir, stem)
+    clear_run_files(out_dir, stem, keep=(f"{stem}.log",))
     series = PvdSeries(out_dir, stem)
     glstat = GlstatCsv(os.path.join(out_dir, f"{stem}_glstat.csv"),
                        extra=("plastic_work",) if st.solid is not None else ())
@@ -108,6 +187,8 @@ def run(cfg, st, out_dir, stem, log: Log, end_time=None):
         nonlocal states
         name = series.add(sim.t, st.x, sim.point_data())
         states += 1
+        if record is not None:
+            record.progress(sim, states)
         for w in sim.starvation():
             log.warn(w)
         dmin, d0, paired, warnings = sim.pairing()

@@ -1,7 +1,10 @@
 """Faults a careful user provokes: runaway particles, stray nodes, signals, pipes, limits,
 stale output. Each must end in one clear line and the documented exit code, never a
 traceback, and leave readable output."""
+import hashlib
+import json
 import os
+import re
 import resource
 import signal
 import subprocess
@@ -57,6 +60,33 @@ def test_runaway_initial_velocity_is_not_blamed_on_tssfac(tmp_path):
     (err,) = errors(r)
     assert "node 7 moves at" in err and "initial velocities already reach 1e+06" in err
     assert "MAXV" in err and "TSSFAC" not in err
+    # the run record says how it ended
+    rec = json.load(open(tmp_path / "o" / "w_run.json"))
+    assert rec["exit_status"] == 3 and "node 7 moves at" in rec["message"]
+    assert rec["states"] == 1 and rec["cycles"] == 0
+
+
+def test_run_record_and_log(tmp_path):
+    """DIR/<stem>_run.json and DIR/<stem>.log: how a results folder was made."""
+    deck = workbench(tmp_path)
+    r = sphdyna("run", deck, "--out", tmp_path / "o", "--ncpu", "1", "-q")
+    assert r.returncode == 0, r.stderr
+    rec = json.load(open(tmp_path / "o" / "w_run.json"))
+    assert rec["exit_status"] == 0 and rec["message"] == "normal termination"
+    assert rec["threads"] == 1 and rec["particles"] == 64 and rec["dimension"] == 3
+    assert rec["deck_sha256"] == hashlib.sha256(deck.read_bytes()).hexdigest()
+    (part,) = rec["parts"]
+    assert part["pid"] == 1 and part["h0"] == pytest.approx(0.012) and not part["solid"]
+    assert rec["physics"]["pass"] == "fluid" and rec["physics"]["bulk_viscosity"] == \
+        {"Q1": 1.5, "Q2": 0.06}
+    assert rec["states"] == 3 and rec["time"] >= 1e-3 and rec["wall_s"] > 0
+    log = open(tmp_path / "o" / "w.log").read().splitlines()
+    # -q keeps the terminal quiet; the log file has every line, each with its times
+    assert r.stderr == "" and any("state 2:" in ln for ln in log)
+    assert all(re.match(r"\d{4}-\d\d-\d\d \d\d:\d\d:\d\d +\d+\.\d\ds  ", ln) for ln in log)
+    for bad in ("0", "999"):
+        r = sphdyna("run", deck, "--out", tmp_path / "o", "--ncpu", bad)
+        assert r.returncode == 2 and "--ncpu" in errors(r)[0]
 
 
 def test_maxv_deactivates_as_lsdyna_does(tmp_path):
@@ -183,8 +213,8 @@ def test_rerun_clears_its_own_old_files_only(tmp_path):
     r = sphdyna("run", workbench(tmp_path), "--out", out)
     assert r.returncode == 0, r.stderr
     names = sorted(os.listdir(out))
-    assert names == ["notes.txt", "other_0001.vtu", "w.pvd", "w_0000.vtu", "w_0001.vtu",
-                     "w_0002.vtu", "w_glstat.csv"]
+    assert names == ["notes.txt", "other_0001.vtu", "w.log", "w.pvd", "w_0000.vtu",
+                     "w_0001.vtu", "w_0002.vtu", "w_glstat.csv", "w_run.json"]
     assert [os.path.basename(f) for _, f in read_pvd(out / "w.pvd")] == \
         ["w_0000.vtu", "w_0001.vtu", "w_0002.vtu"]
 
@@ -230,6 +260,7 @@ def test_signals_leave_a_readable_partial_series(tmp_path, sig, code, word):
     assert len(lines) == 1 and word in lines[0] and str(partial) in lines[0]
     assert "Traceback" not in err
     assert not (out / "dam_break_2d.pvd").exists()
+    assert json.load(open(out / "dam_break_2d_run.json"))["exit_status"] == code
     states = read_pvd(partial)
     assert len(states) >= 2
     for _, f in states:

@@ -38,12 +38,13 @@ def write_vtu(path, points, point_data):
     _replace(tmp, path)
 
 
-def clear_run_files(out_dir, stem):
+def clear_run_files(out_dir, stem, keep=()):
     """Remove what an earlier run of ``stem`` left in ``out_dir`` (its PVD, partial PVD,
-    states and glstat), so a new run never lists or sits beside stale states. Nothing
-    else in the folder is touched."""
+    states, glstat, log and run record), so a new run never lists or sits beside stale
+    states. Nothing else in the folder is touched, nor the names in ``keep``."""
     state = re.compile(re.escape(stem) + r"_\d{4,}\.vtu(\.part)?$")
-    own = {f"{stem}.pvd", f"{stem}.partial.pvd", f"{stem}_glstat.csv"}
+    own = {f"{stem}.pvd", f"{stem}.partial.pvd", f"{stem}_glstat.csv", f"{stem}.log",
+           f"{stem}_run.json"} - set(keep)
     for name in os.listdir(out_dir):
         if name in own or state.match(name) or name in {f + ".part" for f in own}:
             os.remove(os.path.join(out_dir, name))
