@@ -161,6 +161,19 @@ def _next_time(t, interval):
     return (math.floor(t / interval + 1e-9) + 1) * interval
 
 
+def kernels_cached(st) -> bool:
+    """Whether the pair pass this scene runs is in the kernel cache already (numba names a
+    cache index <module>.<function>-<line>.py<version>.nbi)."""
+    import glob
+    from .engine import forces, solid
+    fn = solid.stress_pass if st.solid is not None else forces.pair_pass
+    py = fn.py_func
+    name = (f"{py.__module__.rsplit('.', 1)[-1]}.{py.__name__}-"
+            f"{py.__code__.co_firstlineno}.py{sys.version_info[0]}{sys.version_info[1]}.nbi")
+    cache = os.environ.get("NUMBA_CACHE_DIR", "")
+    return bool(cache) and bool(glob.glob(os.path.join(cache, "*", name)))
+
+
 def run(cfg, st, out_dir, stem, log: Log, end_time=None, record=None):
     if end_time is not None:
         cfg.endtim = float(end_time)
@@ -171,6 +184,9 @@ def run(cfg, st, out_dir, stem, log: Log, end_time=None, record=None):
     series = PvdSeries(out_dir, stem)
     glstat = GlstatCsv(os.path.join(out_dir, f"{stem}_glstat.csv"),
                        extra=("plastic_work",) if st.solid is not None else ())
+    if not kernels_cached(st):
+        log.info("compiling kernels (the first run of this install only; later runs start "
+                 "at once) ...")
     t_wall = _time.perf_counter()
     sim = Simulation(cfg, st)
     for part in cfg.parts:
@@ -216,6 +232,9 @@ def run(cfg, st, out_dir, stem, log: Log, end_time=None, record=None):
                                f"({cfg.dtmin:g} x {dt_first:.3g}) at t={sim.t:.6g} "
                                "(*CONTROL_TERMINATION DTMIN)")
             sim.step(dt)
+            if sim.cycle == 1:
+                # the first cycle compiles what was not cached: the speed line leaves it out
+                t_first = _time.perf_counter()
             slack = 1e-9 * dt  # accumulated rounding of t must not skip a state by a cycle
             done = sim.t >= end - slack or (cfg.endcyc > 0 and sim.cycle >= cfg.endcyc)
             if sim.t >= next_gl - slack or done:
@@ -238,7 +257,12 @@ def run(cfg, st, out_dir, stem, log: Log, end_time=None, record=None):
     finally:
         glstat.close()
     series.finish()
-    wall = _time.perf_counter() - t_wall
-    log.info(f"done: t={sim.t:.6g}, {sim.cycle} cycles, {states} states, {wall:.2f} s "
-             f"({st.n * sim.cycle / max(wall, 1e-9):.3g} particle-cycles/s)")
+    now = _time.perf_counter()
+    wall = now - t_wall
+    speed = ""
+    if sim.cycle > 1:
+        rate = st.n * (sim.cycle - 1) / max(now - t_first, 1e-9)
+        speed = (f" ({rate:.3g} particle-cycles/s after the first cycle, which took "
+                 f"{t_first - t_wall:.2f} s with the set-up)")
+    log.info(f"done: t={sim.t:.6g}, {sim.cycle} cycles, {states} states, {wall:.2f} s{speed}")
     return sim, series

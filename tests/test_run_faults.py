@@ -326,3 +326,19 @@ def test_view_unknown_field(tmp_path):
     (err,) = errors(r)
     assert "--scalar nope: no such point data" in err and "density" in err
     assert not (tmp_path / "w.gif").exists()
+
+
+def test_first_run_says_it_compiles(tmp_path, monkeypatch):
+    """A cold kernel cache is announced before the compile, not left silent: the check
+    looks for the pass's own cache index in NUMBA_CACHE_DIR (the package points it at one
+    folder per install, whatever the working folder)."""
+    from sphdyna import runner
+    from sphdyna.deck import read_deck
+    from sphdyna.engine import setup
+    _, st = setup.build(read_deck(workbench(tmp_path), for_run=True))
+    r = sphdyna("run", workbench(tmp_path), "--out", tmp_path / "o", cwd=tmp_path)
+    assert r.returncode == 0 and "compiling kernels" not in r.stderr   # warm by now
+    assert "particle-cycles/s after the first cycle" in r.stderr
+    assert runner.kernels_cached(st)
+    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path / "empty"))
+    assert not runner.kernels_cached(st)
