@@ -116,6 +116,26 @@ def test_maxv_deactivates_as_lsdyna_does(tmp_path):
     assert moved < 1e6 * 1e-6
 
 
+def test_sph_box_deactivates_what_leaves_it(tmp_path):
+    """*CONTROL_SPH BOXID: a particle outside the box is deactivated (LS-DYNA): here the
+    box holds the block's half x < 0.02, so the 32 particles beyond stop at once and the
+    others fall under gravity."""
+    deck = workbench(tmp_path, "*DEFINE_BOX\n         5      -1.0      0.02      -1.0       1.0"
+                               "      -1.0       1.0\n")
+    deck.write_text(deck.read_text().replace(
+        "*CONTROL_SPH\n         0         0", "*CONTROL_SPH\n         0         5"))
+    r = sphdyna("run", deck, "--out", tmp_path / "o")
+    assert r.returncode == 0, r.stderr
+    warned = [ln for ln in r.stderr.splitlines() if "left the SPH box" in ln]
+    assert len(warned) == 1 and "32 particle(s)" in warned[0] and "cycle 0" in warned[0]
+    states = read_pvd(tmp_path / "o" / "w.pvd")
+    first, last = meshio.read(states[0][1]), meshio.read(states[-1][1])
+    out = first.points[:, 0] > 0.02
+    assert np.array_equal(last.point_data["active"] == 0, out)
+    assert np.allclose(last.points[out], first.points[out])            # stopped
+    assert np.all(last.point_data["velocity"][~out, 2] < -5e-3)        # falling
+
+
 # ------------------------------------------------------------------ one stray node
 
 def test_stray_node_warns_and_names_it(tmp_path):

@@ -180,7 +180,8 @@ first cycle at or past its time, with that cycle's own time, at most one per cyc
 the run ends at the first cycle at or past ENDTIM. `*CONTROL_SPH` MAXV: a particle faster
 than MAXV is deactivated, as LS-DYNA does: it stops where it is and takes no further part
 (the `active` field of the VTU states is 0 for it); the log names the fastest of each
-cycle's deactivated particles.
+cycle's deactivated particles. `*CONTROL_SPH` BOXID: a particle outside that `*DEFINE_BOX`
+is deactivated the same way (LS-DYNA's box activation).
 
 ## What is modelled, skipped or refused
 

@@ -95,3 +95,20 @@ def health(n, x, v, rho):
         vmax2 = max(vmax2, s)
         rmin = min(rmin, rho[i])
     return bad == 0, vmax2, rmin
+
+
+@njit(cache=True, parallel=True)
+def outside_box(n, x, lo, hi, dead, out):
+    """out[i]: particle i is live and outside the box [lo, hi]; returns how many."""
+    dim = x.shape[1]
+    count = 0
+    for i in prange(n):
+        o = False
+        if not dead[i]:
+            for a in range(dim):
+                if x[i, a] < lo[a] or x[i, a] > hi[a]:
+                    o = True
+        out[i] = o
+        if o:
+            count += 1
+    return count

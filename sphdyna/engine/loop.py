@@ -72,8 +72,11 @@ class Simulation:
         self._no_dp = np.zeros(1)
         self._buf = np.empty((0, 0, forces.NACC))
         self._update_windows(force=True)
+        self._outside = np.zeros(n, dtype=bool)
         if cfg.maxv < 1e15:
             self._deactivate(cfg.maxv)  # already too fast at the start: before any force
+        if cfg.sph_box is not None:
+            self._leave_box()
         self._update_loads()
         self._rebuild()
         self._rates()
@@ -110,7 +113,7 @@ class Simulation:
 
         st.permute(perm_real)
         for name in ("acc", "v_half", "drho", "drho_old", "de", "de_old", "divv", "nnb",
-                     "active", "dead"):
+                     "active", "dead", "_outside"):
             setattr(self, name, np.ascontiguousarray(getattr(self, name)[perm_real]))
         rank = np.empty(n, dtype=np.int64)
         rank[perm_real] = np.arange(n)
@@ -305,6 +308,24 @@ class Simulation:
             f"t={self.t:.6g} (cycle {self.cycle}): {rows.size} particle(s) faster than MAXV "
             f"{maxv:g} deactivated, the fastest node {int(st.nid[rows[k]])} at "
             f"{speed[k]:.4g} (*CONTROL_SPH MAXV); {int(self.dead.sum()) + rows.size} in all")
+        self._stop(rows)
+
+    def _leave_box(self):
+        """*CONTROL_SPH BOXID: a particle that has left the box is deactivated (LS-DYNA)."""
+        cfg, st = self.cfg, self.st
+        count = integrate.outside_box(st.n, st.x, cfg.sph_box[0], cfg.sph_box[1], self.dead,
+                                      self._outside)
+        if count == 0:
+            return
+        rows = np.flatnonzero(self._outside)
+        self.deactivated.append(
+            f"t={self.t:.6g} (cycle {self.cycle}): {rows.size} particle(s) left the SPH box "
+            f"(*CONTROL_SPH BOXID), deactivated, node {int(st.nid[rows[0]])} among them; "
+            f"{int(self.dead.sum()) + rows.size} in all")
+        self._stop(rows)
+
+    def _stop(self, rows):
+        st = self.st
         self.dead[rows] = True
         self.active[rows] = False
         st.v[rows] = 0.0
@@ -336,6 +357,9 @@ class Simulation:
         ok, vmax2, rmin = integrate.health(st.n, st.x, st.v, st.rho)
         if ok and cfg.maxv < 1e15 and vmax2 > cfg.maxv * cfg.maxv:
             self._deactivate(cfg.maxv)
+            ok, vmax2, rmin = integrate.health(st.n, st.x, st.v, st.rho)
+        if ok and cfg.sph_box is not None:
+            self._leave_box()
             ok, vmax2, rmin = integrate.health(st.n, st.x, st.v, st.rho)
         reason = None
         advice = "reduce TSSFAC in *CONTROL_TIMESTEP (now {:.3g})".format(self.tssfac())

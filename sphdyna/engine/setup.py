@@ -69,6 +69,7 @@ class RunConfig:
     dtmin: float                 # stop when the step falls below DTMIN x the first step
     maxv: float                  # *CONTROL_SPH MAXV: faster particles are deactivated
     ierod: int                   # *CONTROL_SPH IEROD: 1, 2 deactivate failed particles
+    sph_box: object              # *CONTROL_SPH BOXID: (lo[dim], hi[dim]), or None
     endtim: float
     endcyc: int
     deriv: int
@@ -462,6 +463,7 @@ def build(scene, user_h=None) -> tuple[RunConfig, State]:
         dim=dim, kern=kern, supp=supp, tssfac=tss, dtinit=ts.dtinit, tssfac_curve=tss_curve,
         dt_max_curve=_curve(scene, ts.lctm), dtmin=term.dtmin if term is not None else 0.0,
         maxv=sph.maxv if sph.maxv > 0 else 1e15, ierod=int(sph.ierod),
+        sph_box=_box(scene, sph.boxid, dim),
         artificial_stress=float(scene.artificial_stress),
         endtim=endtim,
         endcyc=endcyc, deriv=int(sph.deriv), alpha=alpha, beta=beta,
@@ -523,6 +525,15 @@ def _hardening(scene, mat):
         return [0.0, 1.0], [mat.sigy, mat.sigy + mat.eh], 0.0
     ep = mat.e * mat.etan / (mat.e - mat.etan) if mat.etan > 0 else 0.0
     return [0.0, 1.0], [mat.sigy, mat.sigy + ep], 0.0
+
+
+def _box(scene, boxid, dim):
+    if not boxid:
+        return None
+    b = scene.boxes[boxid]
+    lo = np.array([b.xmn, b.ymn, b.zmn])[:dim]
+    hi = np.array([b.xmx, b.ymx, b.zmx])[:dim]
+    return np.ascontiguousarray(lo), np.ascontiguousarray(hi)
 
 
 def _jc_row(mat):

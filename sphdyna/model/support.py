@@ -51,8 +51,6 @@ def _nonzero(v):
 RULES: tuple[Rule, ...] = (
     Rule(k.ControlSPH, "idim", lambda v: v == -2, "2D axisymmetric SPH (IDIM -2) is not "
          "modelled; use IDIM 2 (plane strain) or 3", ok="2, 3"),
-    Rule(k.ControlSPH, "boxid", _nonzero, "the SPH activation box is not modelled: particles "
-         "leaving box {v} would stay active", ok="0"),
     Rule(k.ControlSPH, "form", lambda v: v not in (0, 5, 15),
          "FORM {v} is not modelled; sphdyna runs one fluid formulation (FORM 0, "
          "docs/theory.md)", ok="0, 5, 15"),
