@@ -194,10 +194,11 @@ class DeckReader:
         titled = block.name.endswith("_TITLE") or kind == "parts"
         rows = block.rows[1:] if titled else block.rows
         if kind and rows:
-            first = rows[0].split(",")[0] if "," in rows[0] else rows[0][:10]
             try:
-                ident = parse_int("".join(first.split()))
+                ident = _first_int(rows[0], None)
             except ValueError:
+                return
+            if ident is None:
                 return
             self.unmodelled_ids[(kind, ident)] = (block.name, block.file, block.line)
 
@@ -215,9 +216,8 @@ class DeckReader:
         at = next((i for i, r in enumerate(block.rows) if r.strip()), None)
         text = block.rows[at] if at is not None else ""
         line = block.rowlines[at] if at is not None else block.line
-        field = text.split(",")[0] if "," in text else text[:10]
         try:
-            dflag = parse_int("".join(field.split())) if field.strip() else 1
+            dflag = _first_int(text, 1)
         except ValueError as exc:
             raise InputError(str(exc), file=block.file, line=line, keyword=block.name,
                              field="dflag") from None
@@ -558,6 +558,13 @@ class DeckReader:
             unmodelled_ids=dict(self.unmodelled_ids), **kwargs,
         )
         return scene
+
+
+def _first_int(text, blank):
+    """The integer in a card's first field (10 columns, or before the first comma);
+    ``blank`` when it is empty. Raises ValueError."""
+    field = text.split(",")[0] if "," in text else text[:10]
+    return parse_int("".join(field.split())) if field.strip() else blank
 
 
 def skipped_warning(skipped) -> str:

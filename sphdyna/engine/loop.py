@@ -311,18 +311,20 @@ class Simulation:
         self._stop(rows)
 
     def _leave_box(self):
-        """*CONTROL_SPH BOXID: a particle that has left the box is deactivated (LS-DYNA)."""
+        """*CONTROL_SPH BOXID: a particle that has left the box is deactivated (LS-DYNA).
+        Returns how many left this time."""
         cfg, st = self.cfg, self.st
         count = integrate.outside_box(st.n, st.x, cfg.sph_box[0], cfg.sph_box[1], self.dead,
                                       self._outside)
         if count == 0:
-            return
+            return 0
         rows = np.flatnonzero(self._outside)
         self.deactivated.append(
             f"t={self.t:.6g} (cycle {self.cycle}): {rows.size} particle(s) left the SPH box "
             f"(*CONTROL_SPH BOXID), deactivated, node {int(st.nid[rows[0]])} among them; "
             f"{int(self.dead.sum()) + rows.size} in all")
         self._stop(rows)
+        return count
 
     def _stop(self, rows):
         st = self.st
@@ -358,8 +360,7 @@ class Simulation:
         if ok and cfg.maxv < 1e15 and vmax2 > cfg.maxv * cfg.maxv:
             self._deactivate(cfg.maxv)
             ok, vmax2, rmin = integrate.health(st.n, st.x, st.v, st.rho)
-        if ok and cfg.sph_box is not None:
-            self._leave_box()
+        if ok and cfg.sph_box is not None and self._leave_box():
             ok, vmax2, rmin = integrate.health(st.n, st.x, st.v, st.rho)
         reason = None
         advice = "reduce TSSFAC in *CONTROL_TIMESTEP (now {:.3g})".format(self.tssfac())

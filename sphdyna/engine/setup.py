@@ -510,7 +510,7 @@ def _hardening(scene, mat):
     if isinstance(mat, (MatElastic, MatJohnsonCook)):
         return None  # elastic, or Johnson-Cook's own return (solid.jc_return)
     if isinstance(mat, MatPlasticKinematic):
-        ep = mat.e * mat.etan / (mat.e - mat.etan) if mat.etan > 0 else 0.0
+        ep = _plastic_modulus(mat)
         return [0.0, 1.0], [mat.sigy, mat.sigy + mat.beta * ep], (1.0 - mat.beta) * ep
     if isinstance(mat, MatIsotropicElasticPlastic):
         return [0.0, 1.0], [mat.sigy, mat.sigy + mat.etan], 0.0
@@ -523,8 +523,7 @@ def _hardening(scene, mat):
         return list(mat.eps[:k]), list(mat.es[:k]), 0.0
     if isinstance(mat, MatElasticPlasticHydro):
         return [0.0, 1.0], [mat.sigy, mat.sigy + mat.eh], 0.0
-    ep = mat.e * mat.etan / (mat.e - mat.etan) if mat.etan > 0 else 0.0
-    return [0.0, 1.0], [mat.sigy, mat.sigy + ep], 0.0
+    return [0.0, 1.0], [mat.sigy, mat.sigy + _plastic_modulus(mat)], 0.0
 
 
 def _box(scene, boxid, dim):
@@ -548,6 +547,12 @@ def _jc_row(mat):
     row[[JD1, JD2, JD3, JD4, JD5]] = mat.d1, mat.d2, mat.d3, mat.d4, mat.d5
     row[JEFMIN] = mat.efmin
     return row
+
+
+def _plastic_modulus(mat):
+    """E_p = E ETAN / (E - ETAN), the slope of the yield stress against plastic strain for a
+    tangent modulus ETAN (*MAT_003, *MAT_024)."""
+    return mat.e * mat.etan / (mat.e - mat.etan) if mat.etan > 0 else 0.0
 
 
 def _rate(mat):

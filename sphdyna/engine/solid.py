@@ -235,17 +235,6 @@ def advance_stress(n, dt, S, sdot_new, sdot_old, first, active):
                 S[i, a] += 0.5 * dt * (sdot_new[i, a] - sdot_old[i, a])
 
 
-@njit(cache=True, inline="always")
-def _yield_curve(ep, tab_x, tab_y, a, b):
-    """sigma_y(eps_p) from the points a..b-1 of the tables (eps_p rising), linear between
-    them and extrapolated along the last segment; returns (value, slope, segment)."""
-    k = a
-    while k + 2 < b and ep >= tab_x[k + 1]:
-        k += 1
-    slope = (tab_y[k + 1] - tab_y[k]) / (tab_x[k + 1] - tab_x[k])
-    return tab_y[k] + slope * (ep - tab_x[k]), slope, k
-
-
 @njit(cache=True, parallel=True)
 def radial_return(n, S, back, eps_p, G, tab_a, tab_b, tab_x, tab_y, kin, src, srp, eps_dot,
                   active, dwp):
