@@ -172,13 +172,16 @@ def _strip_inert(text):
 def test_inert_controls_are_skipped_with_one_warning():
     s = read_deck(deck("inert_controls.k"), for_run=True)
     (w,) = [w for w in s.warnings if w.startswith("skipped")]
-    for name in ("CONTROL_CONTACT", "CONTROL_SHELL", "CONTROL_SOLID", "CONTROL_HOURGLASS",
+    for name in ("CONTROL_SHELL", "CONTROL_SOLID", "CONTROL_HOURGLASS",
                  "HOURGLASS", "CONTROL_ACCURACY", "CONTROL_SOLUTION",
                  "CONTROL_DYNAMIC_RELAXATION", "CONTROL_IMPLICIT_GENERAL",
                  "CONTROL_STRUCTURED", "CONTROL_RIGID", "CONTROL_PARALLEL",
                  "CONTROL_MPP_DECOMPOSITION_METHOD", "DATABASE_SPHOUT"):
         assert f"*{name} (" in w, name
     assert "dynamic relaxation is off (IDRFLG 0)" in w
+    # read (SLSFAC scales a contact's SOFT 0 stiffness), and said to do nothing here
+    assert any("*CONTROL_CONTACT field SLSFAC: the scene has no *CONTACT card" in w
+               for w in s.warnings)
 
 
 def test_inert_controls_change_nothing(tmp_path):

@@ -190,6 +190,40 @@ def test_sloshing_period_against_linear_theory(tmp_path):
     assert res["period"] == pytest.approx(res["theory"], rel=0.05)
 
 
+@pytest.mark.slow
+def test_sloshing_against_faltinsen_experiment(tmp_path):
+    """Faltinsen et al. (2000), Fig. 7: the tank (1.73 m, water 0.6 m deep, 30 particles
+    deep) forced sideways from rest by a prescribed velocity, A = 32 mm at T = 1.3 s; the
+    elevation 0.05 m from the left wall over 10 s against the measured one. The RMS
+    difference is below linear potential theory's (measured 0.12 against 0.171 of the
+    measured peak) and the crest times are within 0.1 s. (The largest crest comes out about
+    30 % higher than measured, linear theory's 11 %: docs/validation.md.)"""
+    res = S.run_faltinsen(str(tmp_path), nz=30)
+    assert res["run"].ok, res["run"].message
+    assert res["rms"] < 0.8 * res["rms_linear"]
+    assert res["rms"] < 0.15
+    t, eta, te, ee = res["t"], res["eta"], res["t_exp"], res["eta_exp"]
+    for a, b in ((2.0, 2.8), (3.6, 4.4), (7.4, 8.0), (8.8, 9.6)):
+        k, ke = (t >= a) & (t < b), (te >= a) & (te < b)
+        assert t[k][eta[k].argmax()] == pytest.approx(te[ke][ee[ke].argmax()], abs=0.1)
+
+
+@pytest.mark.slow
+def test_wilbeck_pressures_on_a_fixed_plate(tmp_path):
+    """The bird at 100 m/s, 8 particles across its radius, on the fixed plate: the centre's
+    pressure (the mean within 0.3 R of the axis on the plate) rises in the shock phase to the
+    order of the Hugoniot pressure rho (c + s v) v = 167 MPa, the release from the rear face
+    leaves it at the cutoff (cavitated) for a time, and over the steady phase it is the
+    stagnation pressure rho v^2 / 2 = 5 MPa (measured +10 %; +29 % at 5 across)."""
+    res = S.run_bird_pressure(str(tmp_path), nr=8)
+    assert res["run"].ok, res["run"].message
+    assert res["steady"] == pytest.approx(res["stagnation"], rel=0.15)
+    assert 0.5 < res["peak"] / res["hugoniot"] < 2.0
+    assert res["peak"] > 20.0 * res["steady"]
+    lo, hi = res["cavitated"]
+    assert lo < 60e-6 and hi > 120e-6 and hi < 0.4 * S.BIRD_L / 100.0
+
+
 # ------------------------------------------------------------------ rigid bodies
 
 def _block_deck(path, motion=None, cmo=(1.0, 7.0, 7.0), ro=2000.0):
@@ -236,6 +270,44 @@ def test_rigid_solid_mass_and_prescribed_velocity(tmp_path):
     m = meshio.read(surf[-1][1])
     # the cube's six faces and the tetrahedron's four
     assert sum(len(c.data) for c in m.cells) == 10
+
+
+def _first_contact_force(tmp_path, name, e=3.0e6, soft=0, control=""):
+    """The water block's bottom layer (16 particles, s = 0.125) set 0.05 into the contact
+    zone of the unit cube's top face: the contact force at t = 0."""
+    deck = _block_deck(tmp_path / f"{name}.k")
+    text = deck.read_text().replace(f10(0.0, 0.0, 5.0, 1.0, 1.0, 1.0),
+                                    f10(0.0, 0.0, 0.95, 1.0, 1.0, 1.0))
+    text = text.replace(f10(2, 2000.0, 2.0e11, 0.3), f10(2, 2000.0, e, 0.0))
+    text = text.replace("*CONTACT_AUTOMATIC_NODES_TO_SURFACE\n" + f10(1, 2, 3, 3),
+                        "*CONTACT_AUTOMATIC_NODES_TO_SURFACE\n" + f10(1, 2, 3, 3) + "\n"
+                        + f10() + "\n" + f10() + "\n" + f10(soft))
+    text = text.replace("*DATABASE_RBDOUT", control + "*DATABASE_RCFORC\n" + f10(0.001)
+                        + "\n*DATABASE_RBDOUT")
+    deck.write_text(text)
+    r = sphdyna("run", deck, "--out", tmp_path / name)
+    assert r.returncode == 0, r.stderr
+    first = rows(tmp_path / name / f"{name}_rcforc.csv")[0]
+    assert float(first["time"]) == 0.0
+    return float(first["fz"])
+
+
+def test_contact_stiffness_follows_soft(tmp_path):
+    """SOFT 0: each particle is pushed by SLSFAC x K A^2 / V x depth (LS-DYNA's solid-face
+    penalty; K = E / 3 (1 - 2 PR) = 1e6, the face A = 1 of a cube of V = 1): 16 x 0.1 x 1e6
+    x 0.05 = 8e4 N exactly, twice that with SLSFAC 0.2. SOFT 1 takes the larger of that and
+    SOFSCL m / dt^2; a steel cube's SOFT 0 stiffness (K = 1.7e11) is capped at KMAX m / dt^2,
+    KMAX / SOFSCL = 5 times SOFT 1's at the same step."""
+    from sphdyna.engine.rigid import KMAX
+    assert _first_contact_force(tmp_path, "soft0") == pytest.approx(8.0e4, rel=1e-12)
+    assert _first_contact_force(tmp_path, "slsfac", control="*CONTROL_CONTACT\n"
+                                + f10(0.2) + "\n") == pytest.approx(1.6e5, rel=1e-12)
+    soft1 = _first_contact_force(tmp_path, "soft1", soft=1)
+    assert soft1 > 100.0 * 8.0e4
+    steel = _first_contact_force(tmp_path, "steel", e=2.0e11)
+    assert steel / soft1 == pytest.approx(KMAX / 0.1, rel=1e-9)
+    # SOFT 2 (pinball, surface-to-surface only) runs as SOFT 0
+    assert _first_contact_force(tmp_path, "soft2", soft=2) == pytest.approx(8.0e4, rel=1e-12)
 
 
 def test_part_inertia_gives_mass_centre_and_start_velocity(tmp_path):

@@ -434,6 +434,12 @@ DECLARATIONS: list[Keyword] = [
               lenient=True)
       for name in ("CONTACT_AUTOMATIC_NODES_TO_SURFACE", "CONTACT_NODES_TO_SURFACE",
                    "CONTACT_ERODING_NODES_TO_SURFACE")),
+    # its cards past the first hold options of element-to-element contact only
+    Keyword("CONTROL_CONTACT", m.ControlContact, store=Store("single", "contact_control"),
+            lenient=True,
+            cards=(card(R("slsfac", zero=True), R("rwpnal"), I("islchk", zero=True),
+                        I("shlthk"), I("penopt", zero=True), I("thkchg"),
+                        I("orien", zero=True), I("enmass")),)),
     Keyword("CONSTRAINED_RIGID_BODIES", m.RigidBodies, store=Store("list", "rigid_merges"),
             repeat=True, cards=(card(I("pidm", required=True), I("pids", required=True),
                                      I("iflag")),)),
@@ -495,8 +501,6 @@ SKIPPED: tuple[tuple[str, str], ...] = (
     ("CONTROL_PARALLEL", "parallel options; threads are set by NUMBA_NUM_THREADS"),
     ("CONTROL_MPP_", "MPP decomposition options"),
     ("COMMENT", "comment"),
-    ("CONTROL_CONTACT", "global contact controls; each *CONTACT card carries the settings "
-     "sphdyna's SPH-to-surface contact uses"),
     ("CONTROL_SHELL", "shell element controls; shells here belong to rigid parts and are never "
      "integrated"),
     ("CONTROL_SOLID", "solid element controls; solid elements here belong to rigid parts and "

@@ -12,11 +12,14 @@ is what it was. The equations (docs/theory.md, *Structures*):
 * its surface is its shells' triangles (quads split in two), its solids' exterior faces, or
   in 2D the boundary edges of its elements in the xy plane; both sides of a surface are
   contact sides;
-* contact (LS-DYNA's nodes-to-surface penalty, SOFT 1 form): a slave particle within
+* contact (LS-DYNA's nodes-to-surface penalty): a slave particle within
   r = s + t of a segment (s = half its spacing (m/rho)^(1/d), or SST / 2; t = half the
   master's shell thickness for an AUTOMATIC contact, or MST / 2) is pushed out along
   (x - q)/|x - q|, q the segment's closest point, by F = k (r - |x - q|) - c v_n with
-  k = SOFSCL x SFS x SFM x m / dt^2 and c = VDC/100 x 2 sqrt(k m); Coulomb friction
+  c = VDC/100 x 2 sqrt(k m). k is the segment's stiffness k0 (SOFT 0: SLSFAC x SFS x SFM
+  x K A / diagonal or K A^2 / V, K the rigid material's bulk modulus), for SOFT 1 the
+  larger of k0 and SOFSCL x SFS x SFM x m / dt^2, and never more than KMAX x m / dt^2,
+  the most an explicit step integrates stably with the particle's other forces; Coulomb friction
   mu = FD + (FS - FD) exp(-DC |v_t|) caps the tangential force at mu F. Each particle
   takes at most one segment per distinct normal (a flat wall of many triangles pushes once;
   a corner's floor and wall both push);
@@ -33,6 +36,11 @@ import numpy as np
 from numba import njit, prange
 
 GUARD = 0.2         # the closest a particle may come to a surface, a fraction of s
+# the stiffest penalty, in m / dt^2: a lone spring is stable up to 4 (omega dt < 2); at
+# 0.5 (omega dt 0.7) the particle's own pair forces (omega dt near the CFL number) keep a
+# margin. Under any pressure the penetration is then a small fraction of s, so a stiffer
+# contact would only add noise (the bird's steady force moved by 10 % between 0.1 and 1)
+KMAX = 0.5
 MAX_NORMALS = 4     # distinct contact normals one particle takes per step
 
 
@@ -215,7 +223,8 @@ def _cell_of(p, lo, dims, cell):
 
 @njit(cache=True, parallel=True)
 def contact_pass(n, dim, x, v, mass, slave, s_off, seg, pts, seg_off, seg_body, bc, bv, bw,
-                 lo, dims, start, items, cell, kappa, dt, vdc, fs, fd, dc, acc, fb, tb):
+                 lo, dims, start, items, cell, seg_k, soft1, kappa, dt, vdc, fs, fd, dc, acc,
+                 fb, tb):
     """Penalty forces of the segments on the slave particles: acc[i] += F / m, and the
     reaction -F (and its torque about the body's centre) into fb[i, body], tb[i, body]."""
     for i in prange(n):
@@ -234,6 +243,7 @@ def contact_pass(n, dim, x, v, mass, slave, s_off, seg, pts, seg_off, seg_body, 
         nrms = np.zeros((MAX_NORMALS, 3))
         qs = np.zeros((MAX_NORMALS, 3))
         depth = np.zeros(MAX_NORMALS)
+        stiff = np.zeros(MAX_NORMALS)
         body = np.zeros(MAX_NORMALS, dtype=np.int64)
         cand = items[start[c]:start[c + 1]]
         dist = np.empty(cand.shape[0])
@@ -263,13 +273,18 @@ def contact_pass(n, dim, x, v, mass, slave, s_off, seg, pts, seg_off, seg_body, 
             nrms[taken] = nrm
             qs[taken] = q
             depth[taken] = r - dist[m]
+            stiff[taken] = seg_k[k]
             body[taken] = seg_body[k]
             taken += 1
         if taken == 0:
             continue
-        k_pen = kappa * mass[i] / (dt * dt)
-        c_pen = 0.02 * vdc * math.sqrt(k_pen * mass[i])
+        k_dt = mass[i] / (dt * dt)
         for t in range(taken):
+            k_pen = stiff[t]
+            if soft1 or k_pen <= 0.0:
+                k_pen = max(k_pen, kappa * k_dt)
+            k_pen = min(k_pen, KMAX * k_dt)
+            c_pen = 0.02 * vdc * math.sqrt(k_pen * mass[i])
             b = body[t]
             q = qs[t]
             arm = q - bc[b]
@@ -459,7 +474,9 @@ class Contact:
     seg_off: np.ndarray          # float[len(segs)]: the master offset of each of its segments
     seg_rows: np.ndarray         # its segments' node rows (Structures.seg[segs])
     seg_body: np.ndarray         # their bodies
-    kappa: float
+    seg_k: np.ndarray            # SOFT 0's stiffness of each of its segments (N/m)
+    soft1: bool                  # SOFT 1: at least the soft-constraint stiffness
+    kappa: float                 # SOFT 1's SOFSCL x SFS x SFM
     vdc: float
     fs: float
     fd: float
@@ -714,7 +731,8 @@ class Structures:
                 continue
             contact_pass(n, dim, x, v, mass, c.slave, c.s_off, c.seg_rows, self.x,
                          c.seg_off, c.seg_body, self.bc, self.bv, self.bw, *bins,
-                         cell, c.kappa, dt, c.vdc, c.fs, c.fd, c.dc, acc, self._fb, self._tb)
+                         cell, c.seg_k, c.soft1, c.kappa, dt, c.vdc, c.fs, c.fd, c.dc, acc,
+                         self._fb, self._tb)
             fb = self._fb.sum(axis=0)
             tb = self._tb.sum(axis=0)
             for k, b in enumerate(self.bodies):

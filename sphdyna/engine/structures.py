@@ -31,6 +31,20 @@ def _polygon_area(p):
     return 0.5 * float(np.linalg.norm(a))
 
 
+def _max_diagonal(p):
+    """The longest diagonal of a quadrilateral, or the longest edge of a triangle."""
+    if len(p) == 4:
+        return float(max(np.linalg.norm(p[2] - p[0]), np.linalg.norm(p[3] - p[1])))
+    return float(max(np.linalg.norm(p[(k + 1) % len(p)] - p[k]) for k in range(len(p))))
+
+
+def bulk_modulus(mat):
+    """K = E / (3 (1 - 2 nu)) of a *MAT_RIGID, which LS-DYNA uses for contact only."""
+    if mat.e <= 0:
+        return 0.0
+    return float(mat.e) / (3.0 * max(1.0 - 2.0 * float(mat.pr), 1e-6))
+
+
 def _curve(scene, lcid):
     from .setup import _curve as curve
     return curve(scene, lcid)
@@ -54,14 +68,20 @@ def build(scene, dim, st, loaded_parts):
     row = {int(k): i for i, k in enumerate(node_ids)}
 
     segs, seg_body, seg_thick, cells, cell_part = [], [], [], [], []
+    # SOFT 0's segment stiffness (LS-DYNA theory manual, contact penalty): K A / (max
+    # diagonal) for a shell face, K A^2 / V for a solid's face, K l^2 / A for the edge of
+    # a 2D plane element (its unit-depth analogue); per face key, for the set segments too
+    seg_k, face_k = [], {}
     bodies = []
     for b, pid in enumerate(pids):
         part = scene.parts[pid]
         sec = scene.structure_sections[part.secid]
         mat = scene.materials[part.mid]
         thick = sec.thickness if isinstance(sec, SectionShell) else 0.0
+        kb = bulk_modulus(mat)
         lump = np.zeros(node_ids.size)
         faces = []       # surface polygons (rows of X0)
+        stiff = []       # their SOFT 0 stiffness (3D) or their area (2D)
         if isinstance(sec, SectionShell):
             for e in np.flatnonzero(shells.pid == pid):
                 poly = [row[int(k)] for k in _distinct(shells.n[e])]
@@ -74,6 +94,7 @@ def build(scene, dim, st, loaded_parts):
                 mass = mat.ro * area * (1.0 if dim == 2 else thick)
                 lump[poly] += mass / len(poly)
                 faces.append(poly)
+                stiff.append(area if dim == 2 else kb * area / _max_diagonal(X0[poly]))
                 cells.append(poly)
                 cell_part.append(pid)
         else:
@@ -89,32 +110,42 @@ def build(scene, dim, st, loaded_parts):
                     if len(poly) < 3:
                         continue
                     key = tuple(sorted(poly))
-                    face_count[key] = face_count.get(key, (0, poly))
-                    face_count[key] = (face_count[key][0] + 1, poly)
-            for count, poly in face_count.values():
+                    k0 = (_polygon_area(X0[poly]) ** 2 / vol) if vol > 0 else 0.0
+                    if dim == 2:
+                        k0 = vol      # a 2D solid part: its plane faces' area
+                    count = face_count.get(key, (0, poly, k0))[0]
+                    face_count[key] = (count + 1, poly, k0 * (kb if dim == 3 else 1.0))
+            for count, poly, k0 in face_count.values():
                 if count == 1:
                     faces.append(poly)
+                    stiff.append(k0)
                     cells.append(poly)
                     cell_part.append(pid)
         if dim == 2:
             # the boundary edges of the part's plane elements
             edges = {}
-            for poly in faces:
+            for poly, area in zip(faces, stiff):
                 for k in range(len(poly)):
                     e = (poly[k], poly[(k + 1) % len(poly)])
                     key = tuple(sorted(e))
-                    edges[key] = (edges.get(key, (0, e))[0] + 1, e)
-            for count, e in edges.values():
+                    ke = kb * float(np.sum((X0[e[1]] - X0[e[0]]) ** 2)) / area if area > 0 \
+                        else 0.0
+                    edges[key] = (edges.get(key, (0, e, ke))[0] + 1, e, ke)
+            for key, (count, e, ke) in edges.items():
+                face_k[key] = ke
                 if count == 1:
                     segs.append(list(e))
                     seg_body.append(b)
                     seg_thick.append(0.0)
+                    seg_k.append(ke)
         else:
-            for poly in faces:
+            for poly, k0 in zip(faces, stiff):
+                face_k[tuple(sorted(poly))] = k0
                 for k in range(1, len(poly) - 1):
                     segs.append([poly[0], poly[k], poly[k + 1]])
                     seg_body.append(b)
                     seg_thick.append(thick)
+                    seg_k.append(k0)
         rows = np.flatnonzero(lump > 0) if lump.any() else np.unique(
             np.concatenate([np.array(f) for f in faces])) if faces else np.zeros(0, np.int64)
         m = float(lump.sum())
@@ -176,12 +207,19 @@ def build(scene, dim, st, loaded_parts):
         for quad in scene.segment_sets[c.msid].n:
             ids = [row[int(v)] for v in _distinct([int(v) for v in quad if v != 0])]
             b = owner[ids[0]]
+            k0 = face_k.get(tuple(sorted(ids[:2] if dim == 2 else ids)))
+            if k0 is None:
+                # a segment that is no face of an element: the shell rule over the segment
+                kb = bulk_modulus(scene.materials[scene.parts[bodies[b].pid].mid])
+                k0 = kb * (_polygon_area(X0[ids]) / _max_diagonal(X0[ids]) if dim == 3 else
+                           1.0)
             pieces = [ids[:2]] if dim == 2 else \
                 [[ids[0], ids[k], ids[k + 1]] for k in range(1, len(ids) - 1)]
             for piece in pieces:
                 rows_k.append(len(segs))
                 segs.append(piece)
                 seg_body.append(b)
+                seg_k.append(k0)
                 sec = scene.structure_sections[scene.parts[bodies[b].pid].secid]
                 seg_thick.append(sec.thickness if isinstance(sec, SectionShell) and dim == 3
                                  else 0.0)
@@ -189,7 +227,8 @@ def build(scene, dim, st, loaded_parts):
     seg = np.array(segs, dtype=np.int64).reshape(-1, 2 if dim == 2 else 3)
     seg_body = np.array(seg_body, dtype=np.int64)
     seg_thick = np.array(seg_thick, dtype=np.float64)
-    contacts = [_contact(scene, c, dim, st, pids, seg_body, seg_thick, seg, set_rows)
+    seg_k = np.array(seg_k, dtype=np.float64)
+    contacts = [_contact(scene, c, dim, st, pids, seg_body, seg_thick, seg, set_rows, seg_k)
                 for c in scene.contacts]
     contacts = [c for c in contacts if c is not None]
     width = max((len(c) for c in cells), default=4)
@@ -273,7 +312,7 @@ def _translations(code):
     return out
 
 
-def _contact(scene, c, dim, st, pids, seg_body, seg_thick, seg, set_rows):
+def _contact(scene, c, dim, st, pids, seg_body, seg_thick, seg, set_rows, seg_k):
     """One *CONTACT_..._NODES_TO_SURFACE: its slave particles, master segments, offsets."""
     n = st.n
     if c.sstyp == 4:
@@ -304,10 +343,14 @@ def _contact(scene, c, dim, st, pids, seg_body, seg_thick, seg, set_rows):
         seg_off = 0.5 * seg_thick[segs] * sfmt
     else:
         seg_off = np.zeros(segs.size)
-    kappa = (c.sofscl if c.sofscl > 0 else 0.1) * (c.sfs or 1.0) * (c.sfm or 1.0)
+    scale = (c.sfs or 1.0) * (c.sfm or 1.0)
+    kappa = (c.sofscl if c.sofscl > 0 else 0.1) * scale
+    slsfac = scene.contact_control.slsfac if scene.contact_control is not None else 0.1
+    k0 = (slsfac or 0.1) * scale * seg_k[segs]
     name = c.heading or f"contact {c.cid}"
     return rigid.Contact(int(c.cid), name, slave, segs, np.ascontiguousarray(s_off),
                          np.ascontiguousarray(seg_off), np.ascontiguousarray(seg[segs]),
-                         np.ascontiguousarray(seg_body[segs]), float(kappa), float(c.vdc),
+                         np.ascontiguousarray(seg_body[segs]), np.ascontiguousarray(k0),
+                         c.soft == 1, float(kappa), float(c.vdc),
                          float(c.fs), float(c.fd), float(c.dc), float(c.bt),
                          float(c.dt if c.dt > 0 else 1e20))

@@ -858,6 +858,19 @@ class PrescribedMotionRigid(Record):
 
 
 @dataclass(kw_only=True)
+class ControlContact(Record):
+    """*CONTROL_CONTACT, its first card: SLSFAC scales SOFT 0's segment stiffness."""
+    slsfac: float = 0.1
+    rwpnal: float = 0.0
+    islchk: int = 1
+    shlthk: int = 0
+    penopt: int = 1
+    thkchg: int = 0
+    orien: int = 1
+    enmass: int = 0
+
+
+@dataclass(kw_only=True)
 class DatabaseAscii(Record):
     """*DATABASE_RCFORC, *DATABASE_RBDOUT: the output interval."""
     dt: float = 0.0

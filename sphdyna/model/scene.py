@@ -13,7 +13,7 @@ from .keywords import (
     InitialVelocityNodes, LoadBody,
     Material, Nodes, NodeSet, Part, PartSet, RigidwallPlanar, SectionSPH,
     SpcNode, SpcSet, SphElements, SymmetryPlane,
-    ContactNodesToSurface, DatabaseAscii, ExtraNodes, PrescribedMotionRigid, SectionShell,
+    ContactNodesToSurface, ControlContact, DatabaseAscii, ExtraNodes, PrescribedMotionRigid, SectionShell,
     RigidBodies, SegmentSet,
     SectionSolid,
     ShellElements, SolidElements,
@@ -71,6 +71,7 @@ class Scene:
     extra_nodes: list[ExtraNodes] = field(default_factory=list)
     segment_sets: dict[int, SegmentSet] = field(default_factory=dict)
     rigid_merges: list[RigidBodies] = field(default_factory=list)
+    contact_control: ControlContact | None = None
     rcforc: DatabaseAscii | None = None
     rbdout: DatabaseAscii | None = None
     d3plot: DatabaseBinaryD3plot | None = None

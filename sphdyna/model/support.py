@@ -164,9 +164,12 @@ RULES: tuple[Rule, ...] = (
          "modelled", ok="0"),
     Rule(k.ContactNodesToSurface, "vc", _nonzero, "viscous friction (VC) is not modelled; "
          "FS, FD and DC are", ok="0"),
-    Rule(k.ContactNodesToSurface, "soft", lambda v: v != 1,
-         "SOFT {v}: sphdyna's SPH-to-surface penalty is SOFT 1's, SOFSCL x m / dt^2 per "
-         "particle, whatever SOFT says (docs/theory.md, *Structures*)", action=WARN),
+    Rule(k.ContactNodesToSurface, "soft", lambda v: v not in (0, 1),
+         "SOFT {v}: a nodes-to-surface contact takes SOFT 0's segment stiffness (LS-DYNA's "
+         "pinball SOFT 2 is for surface-to-surface contacts)", action=WARN),
+    Rule(k.MatRigid, "e", lambda v: v <= 0,
+         "E {v}: the contact penalty of SOFT 0 comes from the rigid material's E and PR; "
+         "without E the contact takes SOFT 1's stiffness, SOFSCL x m / dt^2", action=WARN),
     Rule(k.Part, "ircs", _nonzero, "inertia in local axes (IRCS 1) is not modelled; give "
          "the tensor in global axes (IRCS 0)", ok="0"),
     Rule(k.MatRigid, "cmo", lambda v: v not in (0, 1), "CMO {v}: only global constraints "
@@ -229,8 +232,11 @@ INERT: tuple[Inert, ...] = (
           "mass and contact offset)"),
     Inert(k.SectionSolid, ("elform", "aet"), "element options: a rigid part's solid elements "
           "are never integrated"),
-    Inert(k.MatRigid, ("e", "pr"), "a rigid part does not deform; the SPH contact's penalty "
-          "comes from the particles' mass and the step"),
+    Inert(k.ControlContact, ("rwpnal",), "the penalty of rigid walls, which are kinematic "
+          "constraints here"),
+    Inert(k.ControlContact, ("islchk", "shlthk", "penopt", "thkchg", "orien", "enmass"),
+          "initial-penetration, thickness, orientation and eroded-mass options of element "
+          "contact; SPH particles meet rigid surfaces by the contact card's own offsets"),
     Inert(k.MatRigid, ("n", "couple", "m", "alias"), "coupling to external rigid-body codes"),
     Inert(k.MatRigid, ("lco", "a2", "a3", "v1", "v2", "v3"), "the local axes of CMO -1 "
           "(refused)"),
@@ -255,7 +261,7 @@ INERT: tuple[Inert, ...] = (
 def _records(scene):
     """Every keyword object of the scene (tables and sets aside)."""
     singles = (scene.termination, scene.timestep, scene.sph, scene.bulk_viscosity,
-               scene.damping, scene.d3plot, scene.glstat)
+               scene.damping, scene.d3plot, scene.glstat, scene.contact_control)
     yield from (s for s in singles if s is not None)
     for d in (scene.sections, scene.parts, scene.materials, scene.eos, scene.curves,
               scene.boxes):
@@ -291,6 +297,10 @@ def unsupported(scene) -> list[InputError]:
                 problems.append(p)
             else:
                 scene.warnings.append(str(p))
+    if scene.contact_control is not None and not scene.contacts:
+        scene.warnings.append(str(_problem(
+            scene.contact_control, "slsfac", "the scene has no *CONTACT card: its global "
+            "contact controls change nothing")))
     problems += _scene_rules(scene)
     return problems
 

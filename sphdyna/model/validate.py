@@ -34,7 +34,7 @@ KEYWORD_OF = {
     k.ContactNodesToSurface: "CONTACT_AUTOMATIC_NODES_TO_SURFACE",
     k.PrescribedMotionRigid: "BOUNDARY_PRESCRIBED_MOTION_RIGID", k.DatabaseAscii: "DATABASE_RCFORC",
     k.ExtraNodes: "CONSTRAINED_EXTRA_NODES_NODE", k.SegmentSet: "SET_SEGMENT",
-    k.RigidBodies: "CONSTRAINED_RIGID_BODIES",
+    k.RigidBodies: "CONSTRAINED_RIGID_BODIES", k.ControlContact: "CONTROL_CONTACT",
 }
 
 

@@ -961,18 +961,31 @@ def write_page(path, sod, dam, tank, tank3, stab, chart, timings, total, solids=
               f"momentum together are kept to {abs(bfree.get('momentum_error', float('nan'))):.1e}"
               f", the plate leaves at {abs(bfree.get('plate_v', float('nan'))):.1f} m/s.")
             a("")
-        bp = structures.get("bird_pressure") or {}
-        if "peak" in bp:
+        bps = [structures.get(k) or {} for k in ("bird_pressure_coarse", "bird_pressure")]
+        if all("steady" in bp for bp in bps):
+            c, f = bps
             a("Wilbeck's pressures, from the same fixed-plate impact written every 2 us "
-              "(`sphdyna.validation.structures.run_bird_pressure`): the peak particle "
-              f"pressure {bp['peak'] / 1e6:.0f} MPa against the Hugoniot pressure "
-              f"rho (c + s v) v = {bp['hugoniot'] / 1e6:.0f} MPa "
-              f"({100 * (bp['peak'] / bp['hugoniot'] - 1):+.0f} %); the mean pressure on the "
-              "plate within 0.3 R of the axis over the steady phase "
-              f"{bp['centre'] / 1e6:.1f} MPa against the stagnation pressure rho v^2 / 2 = "
-              f"{bp['stagnation'] / 1e6:.1f} MPa ({100 * (bp['centre'] / bp['stagnation'] - 1):+.0f} %). "
-              "Five particles across the radius resolve neither the shock front nor the "
-              "stagnation point well; these are measured here, not yet asserted by a test.")
+              "(`sphdyna.validation.structures.run_bird_pressure`), as the mean pressure of "
+              "the particles on the plate within 0.3 R of the axis: it rises in the shock "
+              "phase, the release wave from the rear face then leaves the water at its "
+              "cutoff pressure (cavitated, "
+              f"{1e6 * f['cavitated'][0]:.0f} to {1e6 * f['cavitated'][1]:.0f} us at "
+              f"{f['nr']} particles across the radius), and once the flow has closed it is "
+              "steady (from 0.4 L / v).")
+            a("")
+            a("| particles across R | shock-phase peak [MPa] | Hugoniot rho (c + s v) v "
+              "[MPa] | steady [MPa] | stagnation rho v^2 / 2 [MPa] | steady error |")
+            a("|---|---|---|---|---|---|")
+            for bp in (c, f):
+                a(f"| {bp['nr']} | {bp['peak'] / 1e6:.0f} | {bp['hugoniot'] / 1e6:.0f} | "
+                  f"{bp['steady'] / 1e6:.2f} (sd {bp['steady_std'] / 1e6:.2f}) | "
+                  f"{bp['stagnation'] / 1e6:.1f} | "
+                  f"{100 * (bp['steady'] / bp['stagnation'] - 1):+.0f} % |")
+            a("")
+            a("The steady pressure converges on the stagnation pressure (test, at 8 across: "
+              "within 15 %, the shock-phase peak of the Hugoniot pressure's order, the "
+              "cavitation between). The shock-phase peak does not converge: a shock a "
+              "particle or two wide overshoots, and the peak is a few microseconds long.")
             a("")
         sl = structures.get("slosh") or {}
         if "period" in sl:
@@ -984,8 +997,38 @@ def write_page(path, sod, dam, tank, tank3, stab, chart, timings, total, solids=
               f"height at the two walls: {sl['period']:.4f} s against linear sloshing theory "
               f"omega^2 = g k tanh(k d), k = pi/L: {sl['theory']:.4f} s "
               f"({100 * sl['error']:+.1f} %; test: within 5 %). The wave's half height "
-              f"{1000 * sl['height']:.1f} mm is about one particle spacing (20 mm), which is why "
-              "it is not yet compared with a published sloshing experiment.")
+              f"{1000 * sl['height']:.1f} mm is about one particle spacing (20 mm); the "
+              "wave height is compared with an experiment below.")
+            a("")
+        fa = structures.get("faltinsen") or {}
+        if "rms" in fa:
+            a("**Sloshing against an experiment** (Faltinsen, Rognebakke, Lukovsky & Timokha "
+              "2000, Fig. 7; `sphdyna.validation.structures.faltinsen_deck`): the "
+              "experiment's tank, 1.73 m long with water 0.6 m deep, as a rigid shell "
+              f"container ({fa['particles']:,} particles, {1000 * fa['dx']:.0f} mm apart), "
+              "forced sideways from rest by `*BOUNDARY_PRESCRIBED_MOTION_RIGID` (VAD 0, "
+              "v = -A sigma sin(sigma t), A = 32 mm, T = 1.3 s), no damping; the elevation "
+              "0.05 m from the left wall over 10 s against the measured one "
+              "(`sphdyna/validation/data/faltinsen_2000_sloshing.csv`) and against linear "
+              "potential theory's modal solution (`faltinsen_linear`, 40 modes).")
+            a("")
+            a("| | RMS difference / measured peak | highest crest [m] | lowest trough [m] |")
+            a("|---|---|---|---|")
+            a(f"| experiment | | {fa['max_exp']:.4f} | {fa['min_exp']:.4f} |")
+            a(f"| sphdyna | {100 * fa['rms']:.1f} % | {fa['max']:.4f} | {fa['min']:.4f} |")
+            a(f"| linear theory | {100 * fa['rms_linear']:.1f} % | {fa['max_linear']:.4f} | "
+              f"{fa['min_linear']:.4f} |")
+            a("")
+            a("![sloshing against the experiment](img/validation_faltinsen.png)")
+            a("")
+            a("The beating of the forced and the free mode, the crest times (within 0.1 s "
+              "after the first period) and the quiet spell near 5.5 s follow the experiment; "
+              "the largest crests come out higher than measured, as linear theory's do "
+              "(the nonlinear modal theory of the paper lowers them); the overshoot does not "
+              "shrink with resolution (a study at 40, 20 and 10 mm: RMS 12 to 12.5 %, the "
+              "highest crest 0.18 to 0.19 m; the quintic kernel at 20 mm: 13.5 %, 0.195 m). "
+              "Test: the RMS difference below 0.8 of linear theory's and "
+              "below 15 %, the crest times within 0.1 s.")
             a("")
         a("**No leak through a thin plate** (`sphdyna.validation.structures.stream_deck`): "
           "a block of water particles against a rigid plate, head on and grazing.")

@@ -195,8 +195,11 @@ def run_all(out, img_dir=None):
            "tank3d": run_containers(os.path.join(d, "tank3d"), dim=3),
            "bird_fixed": run_bird(os.path.join(d, "bird_fixed"), vdc=20.0),
            "bird_free": run_bird(os.path.join(d, "bird_free"), free=True),
+           "bird_pressure_coarse": run_bird_pressure(os.path.join(d, "bird_pressure_5"),
+                                                     nr=5),
            "bird_pressure": run_bird_pressure(os.path.join(d, "bird_pressure")),
            "slosh": run_slosh(os.path.join(d, "slosh")),
+           "faltinsen": run_faltinsen(os.path.join(d, "faltinsen")),
            "studies": run_study_twins(os.path.join(d, "studies"))}
     crossed = []
     for v, vx, t in ((2000.0, 0.0, 1e-6), (100.0, 1500.0, 1e-5)):
@@ -212,6 +215,8 @@ def run_all(out, img_dir=None):
                 worst = min(worst, float(pts[over, 2].min()))
         crossed.append(dict(v=v, vx=vx, thickness=t, run=r, min_z=worst))
     res["streams"] = crossed
+    if img_dir and "rms" in res["faltinsen"]:
+        plot_faltinsen(res["faltinsen"], os.path.join(img_dir, "validation_faltinsen.png"))
     if img_dir:
         from sphdyna.io.render import render_frames
         shells = res["tank2d"]["shells"]["run"]
@@ -282,6 +287,124 @@ def run_slosh(out_dir, amplitude=0.005, nz=25):
     return res
 
 
+# Faltinsen et al. (2000), Fig. 7: a tank 1.73 m long with water 0.6 m deep forced
+# sideways from rest, amplitude 0.032 m at period 1.3 s; the elevation 0.05 m from the left
+# wall was measured for 10 s
+FALTINSEN_L, FALTINSEN_D, FALTINSEN_A, FALTINSEN_T, FALTINSEN_PROBE = 1.73, 0.6, 0.032, 1.3, 0.05
+
+
+def faltinsen_data():
+    """The measured elevation (t, eta) of Faltinsen et al. (2000), Fig. 7."""
+    d = np.loadtxt(os.path.join(cases.DATA_DIR, "faltinsen_2000_sloshing.csv"),
+                   delimiter=",", comments="#", skiprows=6)
+    return d[:, 0], d[:, 1]
+
+
+def faltinsen_deck(path, nz=30, end=10.0, dt_out=0.025, **tank):
+    """The experiment's tank as a rigid shell container driven by
+    *BOUNDARY_PRESCRIBED_MOTION_RIGID (VAD 0, the velocity v = -A sigma sin(sigma t) from
+    rest: the acceleration -A sigma^2 cos(sigma t) of the experiment), no damping."""
+    text, info = tank_deck(dim=2, walls="shells", H=FALTINSEN_D, W=FALTINSEN_L, nz_per_h=nz,
+                           endtim=end, damping=0.0, dt_out=dt_out, **tank)
+    text = text.replace(f10(1.0, 7.0, 7.0), f10(1.0, 5.0, 7.0))
+    w = 2.0 * math.pi / FALTINSEN_T
+    ts = np.linspace(0.0, end + FALTINSEN_T, int(64 * (end / FALTINSEN_T + 1)) + 1)
+    curve = [f"{t:>20.8e}{-FALTINSEN_A * w * math.sin(w * t):>20.8e}" for t in ts]
+    extra = "\n".join(["*BOUNDARY_PRESCRIBED_MOTION_RIGID", f10(2, 1, 0, 9, 1.0),
+                       "*DEFINE_CURVE", f10(9), *curve])
+    with open(path, "w") as fh:
+        fh.write(text.replace("*END", extra + "\n*END"))
+    return path, info
+
+
+def faltinsen_linear(t, modes=40):
+    """Linear potential-flow sloshing (Faltinsen & Timokha 2009, modal equations) of the
+    experiment: in the tank's frame eta = sum_n beta_n cos(k_n x) over the odd modes,
+    beta_n'' + sigma_n^2 beta_n = 4 sigma_n^2 a(t) / (g L k_n^2) with a = -A sigma^2 cos(sigma t)
+    the tank's acceleration, from rest; k_n = n pi / L, sigma_n^2 = g k_n tanh(k_n d)."""
+    g, L, d, A = 9.81, FALTINSEN_L, FALTINSEN_D, FALTINSEN_A
+    s = 2.0 * math.pi / FALTINSEN_T
+    t = np.asarray(t, dtype=float)
+    eta = np.zeros_like(t)
+    for n in range(1, 2 * modes, 2):
+        k = n * math.pi / L
+        sn2 = g * k * math.tanh(k * d)
+        force = -4.0 * sn2 * A * s * s / (g * L * k * k)
+        eta += force / (sn2 - s * s) * (np.cos(s * t) - np.cos(math.sqrt(sn2) * t)) \
+            * math.cos(k * FALTINSEN_PROBE)
+    return eta
+
+
+def plot_faltinsen(res, path):
+    """The elevation history against the experiment and linear theory."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(10, 3.6))
+    tl = np.linspace(0.0, float(res["t"][-1]), 2001)
+    ax.plot(tl, faltinsen_linear(tl), "-", color="0.6", lw=1.0, label="linear theory")
+    ax.plot(res["t_exp"], res["eta_exp"], "o", ms=3, color="k",
+            label="experiment (Faltinsen et al. 2000, Fig. 7)")
+    ax.plot(res["t"], res["eta"], "-", color="tab:blue", lw=1.4,
+            label=f"sphdyna ({res['particles']:,} particles)")
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("elevation 0.05 m from the wall [m]")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, loc="lower left", ncol=3)
+    ax.set_title(f"sloshing, A = 32 mm, T = 1.3 s: RMS difference {100 * res['rms']:.1f} % "
+                 f"of the measured peak (linear theory {100 * res['rms_linear']:.1f} %)",
+                 fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def surface_elevation(pts, shift, x_probe, width, dx):
+    """The free surface at x_probe (in the container's frame, whose displacement is shift)
+    above the mean level: the highest particle within dx of the probe less the mean over
+    the tank of the highest particle per 2 dx wide column (the same half-spacing bias in
+    both, and the mean level falls with the water's compression)."""
+    x = pts[:, 0] - shift
+    y = pts[:, 1]
+    near = np.abs(x - x_probe) < dx
+    cols = np.clip((x / (2.0 * dx)).astype(np.int64), 0, int(width / (2.0 * dx)) - 1)
+    top = np.full(cols.max() + 1, -np.inf)
+    np.maximum.at(top, cols, y)
+    return float(y[near].max() - top[np.isfinite(top)].mean())
+
+
+def run_faltinsen(out_dir, nz=30, end=10.0, **tank):
+    """The elevation history at the experiment's probe against the measured one: the RMS
+    difference over the run and the peak elevations, both relative to the measured peak."""
+    os.makedirs(out_dir, exist_ok=True)
+    deck, info = faltinsen_deck(os.path.join(out_dir, "faltinsen.k"), nz=nz, end=end, **tank)
+    r = cases.run_deck(deck, out_dir, timeout=3600)
+    te, ee = faltinsen_data()
+    res = dict(run=r, dx=info["dx"], particles=None)
+    if not r.ok:
+        return res
+    rb = _csv(os.path.join(out_dir, "faltinsen_rbdout.csv"))
+    shift = {round(float(x["time"]), 9): float(x["dx"]) for x in rb}
+    ts, eta = [], []
+    for t, f in r.states:
+        pts, _ = cases.read_state(f)
+        ts.append(t)
+        eta.append(surface_elevation(pts, shift.get(round(t, 9), 0.0), FALTINSEN_PROBE,
+                                     FALTINSEN_L, info["dx"]))
+    ts, eta = np.array(ts), np.array(eta)
+    keep = te <= ts[-1]
+    sim = np.interp(te[keep], ts, eta)
+    peak = float(np.abs(ee).max())
+    linear = faltinsen_linear(te[keep])
+    res.update(particles=int(pts.shape[0]), t=ts, eta=eta, t_exp=te, eta_exp=ee,
+               rms=float(np.sqrt(np.mean((sim - ee[keep]) ** 2)) / peak),
+               rms_linear=float(np.sqrt(np.mean((linear - ee[keep]) ** 2)) / peak),
+               max_linear=float(linear.max()), min_linear=float(linear.min()),
+               max=float(eta.max()), max_exp=float(ee[keep].max()),
+               min=float(eta.min()), min_exp=float(ee[keep].min()))
+    return res
+
+
 def container_twin(deck, path, params=None):
     """A container study deck with its *RIGIDWALL_PLANAR walls replaced by a fixed rigid
     shell container (decks.shell_container) on the same planes: the study's twin."""
@@ -334,11 +457,14 @@ def run_study_twins(out_dir, decks=("container_varying_h_2d.k", "container_varyi
     return res
 
 
-def run_bird_pressure(out_dir, v=100.0, nr=5):
-    """Wilbeck's two pressures on the fixed plate, from states every 2 us: the peak
-    particle pressure (the Hugoniot pressure rho (c + s v) v at first contact) and the mean
-    pressure of the particles on the plate within 0.3 R of the axis over the steady phase
-    (0.25 to 0.75 of L / v), against the stagnation pressure rho v^2 / 2."""
+def run_bird_pressure(out_dir, v=100.0, nr=8):
+    """Wilbeck's two pressures on the fixed plate, from states every 2 us, as the mean
+    pressure of the particles on the plate (z < 2 dx) within 0.3 R of the axis: its peak in
+    the shock phase (the first 50 us) against the Hugoniot pressure rho (c + s v) v, and
+    its mean over the steady phase against the stagnation pressure rho v^2 / 2. Between
+    them the release wave from the rear face leaves the water at its cutoff pressure
+    (cavitated) until the flow closes again; the steady phase is taken from 0.4 L / v (the
+    centre is back in compression from 0.16 to 0.18 ms at nr 5 and 8) to 0.75 L / v."""
     import re
     os.makedirs(out_dir, exist_ok=True)
     deck, info = bird_deck(os.path.join(out_dir, "bird.k"), v=v, nr=nr, vdc=20.0)
@@ -348,15 +474,22 @@ def run_bird_pressure(out_dir, v=100.0, nr=5):
     with open(deck, "w") as fh:
         fh.write(text)
     r = cases.run_deck(deck, out_dir, end_time=0.75 * BIRD_L / v)
-    res = dict(run=r, hugoniot=1000.0 * (WATER_C + WATER_S * v) * v, stagnation=500.0 * v * v)
+    res = dict(run=r, hugoniot=1000.0 * (WATER_C + WATER_S * v) * v, stagnation=500.0 * v * v,
+               nr=nr)
     if not r.ok:
         return res
-    peak, centre = 0.0, []
+    ts, centre = [], []
     for t, f in r.states:
         pts, pd = cases.read_state(f)
-        peak = max(peak, float(pd["pressure"].max()))
         near = (pts[:, 2] < 2.0 * info["dx"]) & (np.hypot(pts[:, 0], pts[:, 1]) < 0.3 * BIRD_R)
-        if t > 0.25 * BIRD_L / v and near.any():
-            centre.append(float(pd["pressure"][near].mean()))
-    res.update(peak=peak, centre=float(np.mean(centre)) if centre else float("nan"))
+        ts.append(t)
+        centre.append(float(pd["pressure"][near].mean()) if near.any() else 0.0)
+    ts, centre = np.array(ts), np.array(centre)
+    shock = ts < 50e-6
+    steady = ts > 0.4 * BIRD_L / v
+    cavitated = (ts > 50e-6) & (centre < 0.0)
+    res.update(peak=float(centre[shock].max()), t=ts, centre_history=centre,
+               steady=float(centre[steady].mean()), steady_std=float(centre[steady].std()),
+               cavitated=(float(ts[cavitated].min()), float(ts[cavitated].max()))
+               if cavitated.any() else None)
     return res
