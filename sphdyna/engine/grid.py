@@ -487,49 +487,39 @@ def _fill_chunk(dim, a, b, xt, hs, hsmax, skin, pcell, cells, keys, vals, cell_s
                 nbr[start[i] + q] = tmp[q]
 
 
-# The passes call their chunk body with a literal dim: with dim a run-time value
-# the candidate loops keep their dim branches and run ~2x slower.
+# The passes call their chunk body with dim a compile-time constant (a closure value): with
+# dim a run-time value the candidate loops keep their dim branches and run ~2x slower. One
+# pair of passes per dimension, compiled only when a scene of that dimension runs.
+_PASSES = {}
 
 
-@nb.njit(cache=True, parallel=True)
-def _count_pass(xt, hs, hsmax, skin, pcell, cells, keys, vals, cell_start, cbox, offs, m, chunks, counts):
-    dim = xt.shape[0]
-    for ch in nb.prange(chunks.shape[0] - 1):
-        a = chunks[ch]
-        b = chunks[ch + 1]
-        if dim == 3:
-            _count_chunk(3, a, b, xt, hs, hsmax, skin, pcell, cells, keys, vals, cell_start, cbox, offs, m,
-                         counts)
-        elif dim == 2:
-            _count_chunk(2, a, b, xt, hs, hsmax, skin, pcell, cells, keys, vals, cell_start, cbox, offs, m,
-                         counts)
-        else:
-            _count_chunk(dim, a, b, xt, hs, hsmax, skin, pcell, cells, keys, vals, cell_start, cbox, offs,
-                         m, counts)
-    return 0
+def _passes(dim):
+    if dim in _PASSES:
+        return _PASSES[dim]
+    D = dim
 
+    @nb.njit(cache=True, parallel=True)
+    def count_pass(xt, hs, hsmax, skin, pcell, cells, keys, vals, cell_start, cbox, offs, m,
+                   chunks, counts):
+        for ch in nb.prange(chunks.shape[0] - 1):
+            _count_chunk(D, chunks[ch], chunks[ch + 1], xt, hs, hsmax, skin, pcell, cells, keys,
+                         vals, cell_start, cbox, offs, m, counts)
+        return 0
 
-@nb.njit(cache=True, parallel=True)
-def _fill_pass(xt, hs, hsmax, skin, pcell, cells, keys, vals, cell_start, cbox, offs, m, chunks,
-               maxrow, counts, start, nbr):
-    """Write the CSR rows; every particle's row is exactly counts[i] long."""
-    dim = xt.shape[0]
-    maxc = 0
-    for i in range(counts.shape[0]):
-        maxc = max(maxc, counts[i])
-    for ch in nb.prange(chunks.shape[0] - 1):
-        a = chunks[ch]
-        b = chunks[ch + 1]
-        if dim == 3:
-            _fill_chunk(3, a, b, xt, hs, hsmax, skin, pcell, cells, keys, vals, cell_start, cbox, offs, m,
-                        maxrow, maxc, start, nbr)
-        elif dim == 2:
-            _fill_chunk(2, a, b, xt, hs, hsmax, skin, pcell, cells, keys, vals, cell_start, cbox, offs, m,
-                        maxrow, maxc, start, nbr)
-        else:
-            _fill_chunk(dim, a, b, xt, hs, hsmax, skin, pcell, cells, keys, vals, cell_start, cbox, offs,
-                        m, maxrow, maxc, start, nbr)
-    return 0
+    @nb.njit(cache=True, parallel=True)
+    def fill_pass(xt, hs, hsmax, skin, pcell, cells, keys, vals, cell_start, cbox, offs, m,
+                  chunks, maxrow, counts, start, nbr):
+        """Write the CSR rows; every particle's row is exactly counts[i] long."""
+        maxc = 0
+        for i in range(counts.shape[0]):
+            maxc = max(maxc, counts[i])
+        for ch in nb.prange(chunks.shape[0] - 1):
+            _fill_chunk(D, chunks[ch], chunks[ch + 1], xt, hs, hsmax, skin, pcell, cells, keys,
+                        vals, cell_start, cbox, offs, m, maxrow, maxc, start, nbr)
+        return 0
+
+    _PASSES[dim] = (count_pass, fill_pass)
+    return _PASSES[dim]
 
 
 def _row_offsets(dim, m):
@@ -601,15 +591,16 @@ def build(x, h, support, skin=None, cells_per_cutoff=1):
     chunks = _chunks(n, 8 * nb.get_num_threads())
     counts = np.empty(n, np.int64)
     maxrow = (2 * m + 1) * int(np.diff(g.cell_start).max())  # a row spans at most 2m+1 cells
-    _count_pass(xt, hs, hsmax, skin, g.pcell, g.cells, g.keys, g.vals, g.cell_start, cbox, offs, m,
-                chunks, counts)
+    count_pass, fill_pass = _passes(dim)
+    count_pass(xt, hs, hsmax, skin, g.pcell, g.cells, g.keys, g.vals, g.cell_start, cbox, offs, m,
+               chunks, counts)
     start = np.zeros(n + 1, np.int64)
     np.cumsum(counts, out=start[1:])
     # two passes and direct writes: the list's memory is touched once (a fresh
     # page costs more than recomputing the distances on the machines we run on)
     nbr = np.empty(start[-1], np.int32)
-    _fill_pass(xt, hs, hsmax, skin, g.pcell, g.cells, g.keys, g.vals, g.cell_start, cbox, offs, m,
-               chunks, maxrow, counts, start, nbr)
+    fill_pass(xt, hs, hsmax, skin, g.pcell, g.cells, g.keys, g.vals, g.cell_start, cbox, offs, m,
+              chunks, maxrow, counts, start, nbr)
     nl = NeighbourList(start, nbr, xs, hsrt, support, skin, float(g.cell_size), int(g.cells.shape[0]))
     return order, nl
 
