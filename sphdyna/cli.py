@@ -197,6 +197,7 @@ def run(deck, out_dir, params, end_time, user_h, quiet, ncpu):
     record (<stem>.log, <stem>_run.json)."""
     from . import runner
     from .engine import setup
+    from .io.histories import Histories
     threads = _threads(ncpu)
     scene = _read(deck, params)
     stem = os.path.splitext(os.path.basename(deck))[0]
@@ -212,7 +213,8 @@ def run(deck, out_dir, params, end_time, user_h, quiet, ncpu):
         # a file-size limit (ulimit -f) is an OSError to report, not a signal that kills
         signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
     try:
-        runner.run(cfg, st, out_dir, stem, log, end_time=end_time, record=record)
+        runner.run(cfg, st, out_dir, stem, log, end_time=end_time, record=record,
+                   requests=Histories(scene, st))
     except BaseException as exc:
         record.finish(exc, log)
         raise

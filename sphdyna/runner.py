@@ -9,6 +9,7 @@ import time as _time
 from .engine.errors import RunError
 from .engine.loop import Simulation
 from .io.glstat import GlstatCsv, TableCsv
+from .io.histories import MATSUM, NODOUT, matsum
 from .io.vtu import PvdSeries, clear_run_files
 
 
@@ -174,7 +175,7 @@ def kernels_cached(st) -> bool:
     return bool(cache) and bool(glob.glob(os.path.join(cache, "*", name)))
 
 
-def run(cfg, st, out_dir, stem, log: Log, end_time=None, record=None):
+def run(cfg, st, out_dir, stem, log: Log, end_time=None, record=None, requests=None):
     if end_time is not None:
         cfg.endtim = float(end_time)
     if cfg.endtim <= 0 and cfg.endcyc <= 0:
@@ -211,7 +212,20 @@ def run(cfg, st, out_dir, stem, log: Log, end_time=None, record=None):
             log.info(f"contact {c.cid} {c.name!r}: {int(c.slave.sum())} particles against "
                      f"{c.segs.size} segments")
     else:
-        histories = []
+        histories, next_hist = [], []
+    # *DATABASE_NODOUT / _SPHOUT (for the *DATABASE_HISTORY_* ids) and _MATSUM
+    if requests is not None and cfg.nodout_dt > 0 and (requests.node_sph.size
+                                                      or requests.node_rigid.size):
+        histories.append((TableCsv(os.path.join(out_dir, f"{stem}_nodout.csv"), NODOUT),
+                          cfg.nodout_dt, lambda t: requests.nodout(sim)))
+    if requests is not None and cfg.sphout_dt > 0 and requests.sph.size:
+        histories.append((TableCsv(os.path.join(out_dir, f"{stem}_sphout.csv"),
+                                   requests.sphout_columns(st)),
+                          cfg.sphout_dt, lambda t: requests.sphout(sim)))
+    if cfg.matsum_dt > 0:
+        histories.append((TableCsv(os.path.join(out_dir, f"{stem}_matsum.csv"), MATSUM),
+                          cfg.matsum_dt, lambda t: matsum(sim, cfg.parts)))
+    next_hist += [0.0] * (len(histories) - len(next_hist))
     for part in cfg.parts:
         log.info(f"part {part.pid} {part.title!r}: {part.count} particles, h0={part.h0:.6g}")
     log.info(f"{cfg.dim}D, {st.n} particles, kernel {cfg.kern}, end time {cfg.endtim:g}")

@@ -176,11 +176,13 @@ def test_inert_controls_are_skipped_with_one_warning():
                  "HOURGLASS", "CONTROL_ACCURACY", "CONTROL_SOLUTION",
                  "CONTROL_DYNAMIC_RELAXATION", "CONTROL_IMPLICIT_GENERAL",
                  "CONTROL_STRUCTURED", "CONTROL_RIGID", "CONTROL_PARALLEL",
-                 "CONTROL_MPP_DECOMPOSITION_METHOD", "DATABASE_SPHOUT"):
+                 "CONTROL_MPP_DECOMPOSITION_METHOD"):
         assert f"*{name} (" in w, name
     assert "dynamic relaxation is off (IDRFLG 0)" in w
     # read (SLSFAC scales a contact's SOFT 0 stiffness), and said to do nothing here
     assert any("*CONTROL_CONTACT field SLSFAC: the scene has no *CONTACT card" in w
+               for w in s.warnings)
+    assert any("*DATABASE_SPHOUT field DT: no *DATABASE_HISTORY_SPH names any" in w
                for w in s.warnings)
 
 

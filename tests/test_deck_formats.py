@@ -354,12 +354,14 @@ def test_mesh_box(tmp_path, idim):
 def test_output_only_keywords_warn_once(tmp_path):
     path = tmp_path / "w.k"
     path.write_text("*KEYWORD\n*DATABASE_SPHOUT\n       1.0\n*CONTROL_CPU\n       0.0\n"
-                    "*COMMENT\nanything at all\n*DATABASE_GLSTAT\n      0.01\n")
+                    "*COMMENT\nanything at all\n*DATABASE_GLSTAT\n      0.01\n"
+                    "*DATABASE_TRACER\n       1.0\n")
     s = read_deck(path)
-    assert len(s.warnings) == 1
-    w = s.warnings[0]
-    assert f"*DATABASE_SPHOUT ({path}:2)" in w and f"*CONTROL_CPU ({path}:4)" in w
-    assert "*COMMENT" in w and "GLSTAT" not in w
+    (w,) = [w for w in s.warnings if w.startswith("skipped")]
+    assert any("*DATABASE_SPHOUT field DT: no *DATABASE_HISTORY_SPH" in x for x in s.warnings)
+    assert f"*DATABASE_TRACER ({path}:10)" in w and f"*CONTROL_CPU ({path}:4)" in w
+    # SPHOUT and GLSTAT are honoured, so not among the skipped
+    assert "*COMMENT" in w and "GLSTAT" not in w and "SPHOUT" not in w
     assert s.glstat.dt == 0.01 and s.glstat.binary == 1
 
 

@@ -105,6 +105,12 @@ def _set(v, attr):
     return out
 
 
+def _history(v):
+    out = {k: val for k, val in v.items() if k not in LIST8}
+    out["ids"], out["id_line"], _ = _id_list(v, LIST8)
+    return out
+
+
 def _node_set(v):
     return _set(v, "nodes")
 
@@ -455,7 +461,16 @@ DECLARATIONS: list[Keyword] = [
                         R("sf", zero=True), I("vid"), R("death", zero=True), R("birth")),)),
     *(Keyword(name, m.DatabaseAscii, store=Store("single", attr),
               cards=(card(R("dt"), I("binary"), I("lcur"), I("ioopt")),))
-      for name, attr in (("DATABASE_RCFORC", "rcforc"), ("DATABASE_RBDOUT", "rbdout"))),
+      for name, attr in (("DATABASE_RCFORC", "rcforc"), ("DATABASE_RBDOUT", "rbdout"),
+                         ("DATABASE_NODOUT", "nodout"), ("DATABASE_SPHOUT", "sphout"),
+                         ("DATABASE_MATSUM", "matsum"))),
+    *(Keyword(name, m.HistoryRequest, store=Store("list", "history_requests"),
+              extra={"kind": kind, "sets": sets}, build=_history,
+              table=tuple(I(n, default=0) for n in LIST8))
+      for name, kind, sets in (("DATABASE_HISTORY_NODE", "node", False),
+                               ("DATABASE_HISTORY_NODE_SET", "node", True),
+                               ("DATABASE_HISTORY_SPH", "sph", False),
+                               ("DATABASE_HISTORY_SPH_SET", "sph", True))),
 
     # controls read only to learn whether they ask for anything in an SPH scene
     *(Keyword(name, None, lenient=True, inert=(

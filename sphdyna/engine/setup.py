@@ -103,6 +103,9 @@ class RunConfig:
     gradient_correction: bool = False  # *CONTROL_SPH FORM 1: renormalised grad v of solids
     rcforc_dt: float = 0.0       # *DATABASE_RCFORC, _RBDOUT (0: the glstat interval)
     rbdout_dt: float = 0.0
+    nodout_dt: float = 0.0       # *DATABASE_NODOUT, _SPHOUT, _MATSUM (0: not written)
+    sphout_dt: float = 0.0
+    matsum_dt: float = 0.0
 
 
 @dataclass
@@ -487,7 +490,10 @@ def build(scene, user_h=None) -> tuple[RunConfig, State]:
         plane_fric=np.array(plane_f, dtype=np.float64), plane_kind=np.array(plane_k, np.int64),
         out_dt=out_dt, glstat_dt=glstat_dt,
         rcforc_dt=scene.rcforc.dt if scene.rcforc is not None else 0.0,
-        rbdout_dt=scene.rbdout.dt if scene.rbdout is not None else 0.0, parts=parts, eos_kind=eos_kind, eos_prm=eos_prm,
+        rbdout_dt=scene.rbdout.dt if scene.rbdout is not None else 0.0,
+        nodout_dt=scene.nodout.dt if scene.nodout is not None else 0.0,
+        sphout_dt=scene.sphout.dt if scene.sphout is not None else 0.0,
+        matsum_dt=scene.matsum.dt if scene.matsum is not None else 0.0, parts=parts, eos_kind=eos_kind, eos_prm=eos_prm,
         windows=windows, c_ref=c_ref, user_h=hook, user_parts=user_p, title=scene.title,
         notes=notes,
     )

@@ -23,13 +23,20 @@ class GlstatCsv:
         self._f.flush()
 
     def write(self, row: dict):
-        self._w.writerow([repr(row[c]) if isinstance(row[c], float) else row[c]
+        self._w.writerow([clean_time(row[c]) if c == "time" else
+                          repr(row[c]) if isinstance(row[c], float) else row[c]
                           for c in self.columns])
         # flushed per row so the file is complete up to the last state, also after a crash
         self._f.flush()
 
     def close(self):
         self._f.close()
+
+
+def clean_time(t):
+    """A cycle's time without the last digits of accumulated rounding: 12 significant
+    digits (a step is never below 1e-12 of the time)."""
+    return repr(float(f"{float(t):.12g}"))
 
 
 class TableCsv:
@@ -41,12 +48,15 @@ class TableCsv:
         self._f = open(self.path, "w", newline="")
         self._w = csv.writer(self._f)
         self._w.writerow(columns)
+        self._timed = bool(columns) and columns[0] == "time"
         self._f.flush()
 
     def write_rows(self, rows):
         for row in rows:
-            self._w.writerow([repr(float(v)) if isinstance(v, (float, np.floating)) else v
-                              for v in row])
+            out = [repr(float(v)) if isinstance(v, (float, np.floating)) else v for v in row]
+            if self._timed:
+                out[0] = clean_time(row[0])
+            self._w.writerow(out)
         self._f.flush()
 
     def close(self):

@@ -13,6 +13,8 @@ from xml.sax.saxutils import quoteattr
 import meshio
 import numpy as np
 
+from .glstat import clean_time
+
 
 def _replace(tmp, path):
     os.replace(tmp, path)
@@ -57,12 +59,13 @@ def write_vtu(path, points, point_data, cells=None, cell_data=None):
 
 def clear_run_files(out_dir, stem, keep=()):
     """Remove what an earlier run of ``stem`` left in ``out_dir`` (its PVD, partial PVD,
-    states, glstat, log and run record), so a new run never lists or sits beside stale
+    states, glstat, time histories, log and run record), so a new run never lists or sits beside stale
     states. Nothing else in the folder is touched, nor the names in ``keep``."""
     state = re.compile(re.escape(stem) + r"(_surfaces)?_\d{4,}\.vtu(\.part)?$")
     own = {f"{stem}.pvd", f"{stem}.partial.pvd", f"{stem}_glstat.csv", f"{stem}.log",
            f"{stem}_run.json", f"{stem}_surfaces.pvd", f"{stem}_surfaces.partial.pvd",
-           f"{stem}_rcforc.csv", f"{stem}_rbdout.csv"} - set(keep)
+           f"{stem}_rcforc.csv", f"{stem}_rbdout.csv", f"{stem}_nodout.csv",
+           f"{stem}_sphout.csv", f"{stem}_matsum.csv"} - set(keep)
     for name in os.listdir(out_dir):
         if name in own or state.match(name) or name in {f + ".part" for f in own}:
             os.remove(os.path.join(out_dir, name))
@@ -98,7 +101,8 @@ class PvdSeries:
                  '<VTKFile type="Collection" version="0.1" byte_order="LittleEndian">',
                  "  <Collection>"]
         for t, name in self.entries:
-            lines.append(f'    <DataSet timestep="{t!r}" group="" part="0" file={quoteattr(name)}/>')
+            lines.append(f'    <DataSet timestep="{clean_time(t)}" group="" part="0" '
+                         f'file={quoteattr(name)}/>')
         lines += ["  </Collection>", "</VTKFile>", ""]
         tmp = self.pvd_path + ".part"
         with open(tmp, "w") as f:

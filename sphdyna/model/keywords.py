@@ -858,6 +858,16 @@ class PrescribedMotionRigid(Record):
 
 
 @dataclass(kw_only=True)
+class HistoryRequest(Record):
+    """*DATABASE_HISTORY_NODE / _NODE_SET / _SPH / _SPH_SET: the nodes (or particles) whose
+    time histories NODOUT / SPHOUT write; ``sets``: the ids are node sets."""
+    kind: str = "node"
+    sets: bool = False
+    ids: np.ndarray = _ints()
+    id_line: np.ndarray = _ints()
+
+
+@dataclass(kw_only=True)
 class ControlContact(Record):
     """*CONTROL_CONTACT, its first card: SLSFAC scales SOFT 0's segment stiffness."""
     slsfac: float = 0.1

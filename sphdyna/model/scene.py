@@ -13,7 +13,7 @@ from .keywords import (
     InitialVelocityNodes, LoadBody,
     Material, Nodes, NodeSet, Part, PartSet, RigidwallPlanar, SectionSPH,
     SpcNode, SpcSet, SphElements, SymmetryPlane,
-    ContactNodesToSurface, ControlContact, DatabaseAscii, ExtraNodes, PrescribedMotionRigid, SectionShell,
+    ContactNodesToSurface, ControlContact, DatabaseAscii, HistoryRequest, ExtraNodes, PrescribedMotionRigid, SectionShell,
     RigidBodies, SegmentSet,
     SectionSolid,
     ShellElements, SolidElements,
@@ -72,6 +72,10 @@ class Scene:
     segment_sets: dict[int, SegmentSet] = field(default_factory=dict)
     rigid_merges: list[RigidBodies] = field(default_factory=list)
     contact_control: ControlContact | None = None
+    history_requests: list[HistoryRequest] = field(default_factory=list)
+    nodout: DatabaseAscii | None = None
+    sphout: DatabaseAscii | None = None
+    matsum: DatabaseAscii | None = None
     rcforc: DatabaseAscii | None = None
     rbdout: DatabaseAscii | None = None
     d3plot: DatabaseBinaryD3plot | None = None

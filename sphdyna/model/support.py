@@ -301,6 +301,12 @@ def unsupported(scene) -> list[InputError]:
         scene.warnings.append(str(_problem(
             scene.contact_control, "slsfac", "the scene has no *CONTACT card: its global "
             "contact controls change nothing")))
+    for card, kind, name, what in ((scene.nodout, "node", "NODE", "node"),
+                                   (scene.sphout, "sph", "SPH", "particle")):
+        if card is not None and not any(h.kind == kind for h in scene.history_requests):
+            scene.warnings.append(str(_problem(
+                card, "dt", f"no *DATABASE_HISTORY_{name} names any {what}: this time "
+                "history has nothing to write")))
     problems += _scene_rules(scene)
     return problems
 

@@ -35,6 +35,7 @@ KEYWORD_OF = {
     k.PrescribedMotionRigid: "BOUNDARY_PRESCRIBED_MOTION_RIGID", k.DatabaseAscii: "DATABASE_RCFORC",
     k.ExtraNodes: "CONSTRAINED_EXTRA_NODES_NODE", k.SegmentSet: "SET_SEGMENT",
     k.RigidBodies: "CONSTRAINED_RIGID_BODIES", k.ControlContact: "CONTROL_CONTACT",
+    k.HistoryRequest: "DATABASE_HISTORY_NODE",
 }
 
 
@@ -101,7 +102,37 @@ class _Checker:
         self.sets()
         self.loads_boundaries()
         self.structures()
+        self.histories()
         return s
+
+    def histories(self):
+        """*DATABASE_HISTORY_*: each id names a node (an SPH particle for _SPH) or a node
+        set that exists."""
+        s = self.s
+        if not s.history_requests:
+            return
+        sph_ids = np.unique(np.concatenate([np.asarray(s.sph_elements.nid, dtype=np.int64)]
+                                           + [np.asarray(m, dtype=np.int64)
+                                              for m in s.mesh_box_nids()]))
+        every = s.all_node_ids()
+        for hr in s.history_requests:
+            for k, i in enumerate(hr.ids):
+                loc = (hr.loc[0], int(hr.id_line[k])) if len(hr.id_line) else hr.loc
+                field = f"id{k % 8 + 1}"
+                if hr.sets:
+                    if int(i) not in s.node_sets:
+                        raise _fail(hr, field, f"{int(i)} does not name any *SET_NODE", loc=loc)
+                    ids = s.node_set(int(i))
+                else:
+                    ids = np.array([i])
+                known = sph_ids if hr.kind == "sph" else every
+                missing = np.setdiff1d(ids, known)
+                if missing.size:
+                    what = "SPH particle" if hr.kind == "sph" else "node"
+                    msg = (f"node set {int(i)} holds node {int(missing[0])}, which is not "
+                           f"{'an' if hr.kind == 'sph' else 'a'} {what}") if hr.sets else \
+                        f"{field.upper()} {int(i)} does not name any {what}"
+                    raise _fail(hr, field, msg, loc=loc)
 
     def structures(self):
         """Rigid parts: their elements name existing nodes and parts of their own kind of

@@ -1,0 +1,153 @@
+"""Time histories: NODOUT, SPHOUT and MATSUM against the VTU states and glstat of the same
+run (the same cycle's arrays), their DT, and bad history ids refused."""
+import csv
+
+import meshio
+import numpy as np
+import pytest
+
+from cli import read_pvd, sphdyna
+from deckgen import f10
+
+
+def rows(path):
+    with open(path) as fh:
+        return list(csv.DictReader(fh))
+
+
+def _deck(path, extra=""):
+    """A 4 x 4 x 4 water block (and a second one, 4 x 4 x 8) falling onto a symmetry plane:
+    histories every 1 ms (SPHOUT every 2 ms), states every 5 ms."""
+    lines = ["*KEYWORD", "*CONTROL_TERMINATION", f10(0.01),
+             "*DATABASE_BINARY_D3PLOT", f10(0.005), "*DATABASE_GLSTAT", f10(0.001),
+             "*DATABASE_NODOUT", f10(0.001), "*DATABASE_SPHOUT", f10(0.002),
+             "*DATABASE_MATSUM", f10(0.001),
+             "*DATABASE_HISTORY_NODE", f10(1, 5, 64),
+             "*DATABASE_HISTORY_SPH_SET", f10(1),
+             "*SET_NODE_LIST", f10(1), f10(3, 4, 22),
+             "*PART", "water", f10(1, 1, 1, 1), "*SECTION_SPH", f10(1, 1.2),
+             "*MAT_NULL", f10(1, 1000.0), "*EOS_LINEAR_POLYNOMIAL", f10(1, 0.0, 2.2e7),
+             "*DEFINE_SPH_MESH_BOX", f10(0.0, 0.0, 0.0, 1.0, 1.0, 1.0), f10(1, 4, 4, 4),
+             "*PART", "second block", f10(2, 1, 1, 1),
+             "*DEFINE_SPH_MESH_BOX", f10(5.0, 0.0, 0.0, 1.0, 1.0, 2.0), f10(2, 4, 4, 8),
+             "*BOUNDARY_SPH_SYMMETRY_PLANE", f10(0.0, 0.0, 0.0, 0.0, 0.0, 1.0),
+             "*LOAD_BODY_Z", f10(1), "*DEFINE_CURVE", f10(1), f"{0.0:>20}{9.81:>20}",
+             f"{1.0:>20}{9.81:>20}",
+             extra, "*END"]
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+@pytest.fixture(scope="module")
+def falling(tmp_path_factory):
+    d = tmp_path_factory.mktemp("hist")
+    r = sphdyna("run", _deck(d / "block.k"), "--out", d / "o")
+    assert r.returncode == 0, r.stderr
+    return d / "o"
+
+
+def _at(table, t):
+    """The rows of a history written at the cycle of time t (12 significant digits)."""
+    return [row for row in table if float(row["time"]) == pytest.approx(t, rel=1e-11)]
+
+
+def test_history_times_follow_their_dt(falling):
+    nod = rows(falling / "block_nodout.csv")
+    sph = rows(falling / "block_sphout.csv")
+    times = sorted({float(r["time"]) for r in nod})
+    # the first cycle at or past each k x DT (never more than one a cycle), and the end
+    dt = max(float(r["dt"]) for r in rows(falling / "block_glstat.csv"))
+    assert times[0] == 0.0 and len(times) == 11
+    assert all(k * 0.001 <= t < k * 0.001 + dt for k, t in enumerate(times[:10]))
+    assert len({float(r["time"]) for r in sph}) == 6
+    assert {int(r["node"]) for r in nod} == {1, 5, 64}
+    assert {int(r["particle"]) for r in sph} == {3, 4, 22}
+    # times without float noise: 12 significant digits at most
+    assert all(len(r["time"].replace("0.", "").lstrip("0")) <= 13 for r in nod)
+
+
+def test_nodout_and_sphout_are_the_states_arrays(falling):
+    nod = rows(falling / "block_nodout.csv")
+    sph = rows(falling / "block_sphout.csv")
+    compared = 0
+    for t, f in read_pvd(falling / "block.pvd"):
+        m = meshio.read(f)
+        pd = m.point_data
+        ids = list(pd["node_id"])
+        for row in _at(nod, t):
+            i = ids.index(int(row["node"]))
+            for k, a in enumerate("xyz"):
+                assert float(row[a]) == pytest.approx(m.points[i, k], rel=1e-12, abs=1e-15)
+                assert float(row["v" + a]) == pytest.approx(pd["velocity"][i, k], rel=1e-12,
+                                                            abs=1e-15)
+                assert float(row["a" + a]) == pytest.approx(pd["acceleration"][i, k],
+                                                            rel=1e-12, abs=1e-12)
+                assert float(row["d" + a]) == pytest.approx(pd["displacement"][i, k],
+                                                            rel=1e-12, abs=1e-15)
+            compared += 1
+        for row in _at(sph, t):
+            i = ids.index(int(row["particle"]))
+            for col, field in (("density", "density"), ("pressure", "pressure"), ("h", "h"),
+                               ("internal_energy", "internal_energy")):
+                assert float(row[col]) == pytest.approx(pd[field][i], rel=1e-12, abs=1e-12)
+            assert int(row["neighbours"]) == int(pd["neighbours"][i])
+            compared += 1
+    assert compared == 3 * 3 + 3 * 2   # three states, the second at 5 ms has no SPHOUT row
+
+
+def test_matsum_sums_to_glstat(falling):
+    """Per part (the second block twice as tall: twice the mass), summing to glstat's
+    totals at every row."""
+    ms = rows(falling / "block_matsum.csv")
+    gl = rows(falling / "block_glstat.csv")
+    assert len(ms) == 2 * len(gl) == 22
+    for k, b in enumerate(gl):
+        a = ms[2 * k: 2 * k + 2]
+        assert [int(r["part"]) for r in a] == [1, 2]
+        assert all(float(r["time"]) == float(b["time"]) for r in a)
+        for col in ("kinetic_energy", "internal_energy", "momentum_z"):
+            assert sum(float(r[col]) for r in a) == pytest.approx(float(b[col]), rel=1e-12,
+                                                                   abs=1e-12)
+        assert [float(r["mass"]) for r in a] == pytest.approx([1000.0, 2000.0], rel=1e-12)
+
+
+@pytest.mark.parametrize("card,line,message", [
+    ("*DATABASE_HISTORY_NODE", f10(1, 999), "ID2 999 does not name any node"),
+    ("*DATABASE_HISTORY_SPH_SET", f10(7), "7 does not name any *SET_NODE"),
+])
+def test_bad_history_ids_are_refused(tmp_path, card, line, message):
+    deck = _deck(tmp_path / "bad.k", extra=f"{card}\n{line}")
+    r = sphdyna("check", deck)
+    assert r.returncode == 2
+    assert message in r.stderr and "bad.k:" in r.stderr and card in r.stderr
+
+
+def test_sphout_of_a_solid_has_its_stress(tmp_path):
+    """The Taylor bar's SPHOUT for three particles: the stress (deviator less p) and the
+    plastic strain of the VTU state of the same cycle."""
+    from sphdyna.validation.cases import DECKS
+    text = open(f"{DECKS}/taylor_bar_3d.k").read().replace(
+        "*END", "*DATABASE_SPHOUT\n" + f10(5e-6) + "\n*DATABASE_HISTORY_SPH\n"
+        + f10(1, 2, 3) + "\n*END")
+    deck = tmp_path / "taylor.k"
+    deck.write_text(text)
+    r = sphdyna("run", deck, "--out", tmp_path / "o", "--end-time", "2e-5")
+    assert r.returncode == 0, r.stderr
+    sph = rows(tmp_path / "o" / "taylor_sphout.csv")
+    assert list(sph[0])[-8:] == ["sxx", "syy", "szz", "sxy", "syz", "szx", "von_mises",
+                                 "effective_plastic_strain"]
+    m = meshio.read(read_pvd(tmp_path / "o" / "taylor.pvd")[-1][1])
+    t = read_pvd(tmp_path / "o" / "taylor.pvd")[-1][0]
+    last = _at(sph, t)
+    assert len(last) == 3
+    ids = list(m.point_data["node_id"])
+    assert max(float(r["effective_plastic_strain"]) for r in last) > 0.0
+    for row in last:
+        i = ids.index(int(row["particle"]))
+        for k, c in enumerate(("sxx", "syy", "szz", "sxy", "syz", "szx")):
+            assert float(row[c]) == pytest.approx(m.point_data["stress"][i, k], rel=1e-12,
+                                                  abs=1e-6)
+        assert float(row["von_mises"]) == pytest.approx(m.point_data["von_mises"][i],
+                                                        rel=1e-12)
+        assert float(row["effective_plastic_strain"]) == pytest.approx(
+            m.point_data["effective_plastic_strain"][i], rel=1e-12, abs=1e-15)
