@@ -119,6 +119,27 @@ def _terminate(signum, frame):
     raise Interrupted("SIGTERM")
 
 
+def _probes(ctx, param, value):
+    from .deck.numbers import parse_point
+    out = []
+    for text in value:
+        try:
+            out.append(parse_point(text))
+        except ValueError as exc:
+            raise click.BadParameter(str(exc)) from None
+    return out
+
+
+def _check_probes(scene):
+    from .model.errors import InputError
+    for xyz, file, line in scene.probes:
+        if scene.sph.idim != 3 and xyz[2] != 0.0:
+            where = dict(file=file, line=line) if file != "--probe" else {}
+            raise InputError(f"probe {xyz[0]:g}, {xyz[1]:g}, {xyz[2]:g}: a 2D deck (IDIM 2) "
+                             "lies in the x-y plane, so z must be 0"
+                             + (f" (--probe {line})" if file == "--probe" else ""), **where)
+
+
 def _end_time(ctx, param, value):
     if value is not None and not (math.isfinite(value) and value > 0):
         raise click.BadParameter(f"{value!r}: the end time must be a finite time > 0")
@@ -191,8 +212,12 @@ def check(deck, as_json, params):
 @click.option("-q", "--quiet", is_flag=True, help="warnings and errors only")
 @click.option("--ncpu", type=int, default=None, metavar="N",
               help="threads (LS-DYNA's ncpu=; default: NUMBA_NUM_THREADS or every core)")
+@click.option("--probe", "probes", multiple=True, metavar="X,Y[,Z]", callback=_probes,
+              help="a pressure probe: the kernel-interpolated pressure, density and velocity "
+                   "at the point, in DIR/<stem>_probes.csv at the glstat interval (repeat "
+                   "for more)")
 @_guard
-def run(deck, out_dir, params, end_time, user_h, quiet, ncpu):
+def run(deck, out_dir, params, end_time, user_h, quiet, ncpu, probes):
     """Run DECK and write a VTU time series (+ PVD), a glstat CSV, the log and a run
     record (<stem>.log, <stem>_run.json)."""
     from . import runner
@@ -200,6 +225,9 @@ def run(deck, out_dir, params, end_time, user_h, quiet, ncpu):
     from .io.histories import Histories
     threads = _threads(ncpu)
     scene = _read(deck, params)
+    for k, xyz in enumerate(probes):
+        scene.probes.append((xyz, "--probe", k + 1))
+    _check_probes(scene)
     stem = os.path.splitext(os.path.basename(deck))[0]
     out_dir = out_dir or os.path.join("out", stem)
     cfg, st = setup.build(scene, user_h=user_h)

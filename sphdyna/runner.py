@@ -9,7 +9,7 @@ import time as _time
 from .engine.errors import RunError
 from .engine.loop import Simulation
 from .io.glstat import GlstatCsv, TableCsv
-from .io.histories import MATSUM, NODOUT, matsum
+from .io.histories import MATSUM, NODOUT, PROBES, matsum, probe_rows
 from .io.vtu import PvdSeries, clear_run_files
 
 
@@ -222,6 +222,10 @@ def run(cfg, st, out_dir, stem, log: Log, end_time=None, record=None, requests=N
         histories.append((TableCsv(os.path.join(out_dir, f"{stem}_sphout.csv"),
                                    requests.sphout_columns(st)),
                           cfg.sphout_dt, lambda t: requests.sphout(sim)))
+    if requests is not None and requests.probes.shape[0]:
+        histories.append((TableCsv(os.path.join(out_dir, f"{stem}_probes.csv"), PROBES),
+                          cfg.glstat_dt if cfg.glstat_dt > 0 else cfg.out_dt,
+                          lambda t: probe_rows(sim, requests.probes)))
     if cfg.matsum_dt > 0:
         histories.append((TableCsv(os.path.join(out_dir, f"{stem}_matsum.csv"), MATSUM),
                           cfg.matsum_dt, lambda t: matsum(sim, cfg.parts)))

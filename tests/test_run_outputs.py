@@ -151,3 +151,64 @@ def test_sphout_of_a_solid_has_its_stress(tmp_path):
                                                         rel=1e-12)
         assert float(row["effective_plastic_strain"]) == pytest.approx(
             m.point_data["effective_plastic_strain"][i], rel=1e-12, abs=1e-15)
+
+
+def _cubic_w(r, h):
+    """The 2D cubic spline (Monaghan 1992), written out independently of the engine."""
+    q = r / h
+    f = np.where(q < 1, 1 - 1.5 * q ** 2 + 0.75 * q ** 3,
+                 np.where(q < 2, 0.25 * (2 - q) ** 3, 0.0))
+    return 10.0 / (7.0 * np.pi * h * h) * f
+
+
+def test_probes_in_a_still_tank(tmp_path):
+    """Probes in the settled 2D tank (deck directives and --probe): the pressure, density
+    and velocity are Shepard's interpolation of the last state's particles (a brute-force
+    sum here, to 1e-9), the pressure is the weight of the water above the point (within
+    1.5 % of rho g H; measured 0.2-0.8 %), and a probe above the water reads NaN."""
+    from sphdyna.validation.decks import tank_deck
+    text, info = tank_deck(dim=2, walls="symmetry", endtim=0.6, dt_out=0.3)
+    deck = tmp_path / "tank.k"
+    deck.write_text(text.replace("*KEYWORD", "*KEYWORD\n$ sphdyna: probe = 0.5, 0.25\n"
+                                 "$ sphdyna: probe = 0.5 0.1", 1))
+    r = sphdyna("run", deck, "--out", tmp_path / "o", "--probe", "0.5,0.8", "--probe",
+                "0.2,0.4")
+    assert r.returncode == 0, r.stderr
+    t, f = read_pvd(tmp_path / "o" / "tank.pvd")[-1]
+    last = _at(rows(tmp_path / "o" / "tank_probes.csv"), t)
+    assert [int(p["probe"]) for p in last] == [1, 2, 3, 4]
+    m = meshio.read(f)
+    xy, pd = m.points[:, :2], m.point_data
+    vol = pd["mass"] / pd["density"]
+    rho_g_h = info["rho0"] * info["g"] * info["H"]
+    for p in last:
+        pt = np.array([float(p["x"]), float(p["y"])])
+        w = vol * _cubic_w(np.linalg.norm(xy - pt, axis=1), pd["h"])
+        if w.sum() == 0.0:
+            assert p["pressure"] == "nan" and float(p["kernel_sum"]) == 0.0
+            continue
+        assert float(p["kernel_sum"]) == pytest.approx(w.sum(), rel=1e-9)
+        assert float(p["pressure"]) == pytest.approx(w @ pd["pressure"] / w.sum(), rel=1e-9)
+        assert float(p["density"]) == pytest.approx(w @ pd["density"] / w.sum(), rel=1e-9)
+        assert float(p["vy"]) == pytest.approx(w @ pd["velocity"][:, 1] / w.sum(), rel=1e-6,
+                                               abs=1e-12)
+        # the weight above the point, each particle a cell (m / rho)^(1/2) tall
+        dy = np.sqrt(vol)
+        above = np.clip((xy[:, 1] + dy / 2 - pt[1]) / dy, 0.0, 1.0)
+        weight = info["g"] * np.sum(pd["mass"] * above) / info["W"]
+        assert abs(float(p["pressure"]) - weight) < 0.015 * rho_g_h
+    assert sum(p["pressure"] == "nan" for p in last) == 1
+
+
+@pytest.mark.parametrize("args,message", [
+    (("--probe", "0.5"), "expected x, y or x, y, z"),
+    (("--probe", "0.5,abc"), "'abc' is not a number"),
+    (("--probe", "0.5,0.2,0.1"), "a 2D deck (IDIM 2) lies in the x-y plane, so z must be 0"),
+])
+def test_bad_probes_are_refused(tmp_path, args, message):
+    from sphdyna.validation.decks import tank_deck
+    deck = tmp_path / "tank.k"
+    deck.write_text(tank_deck(dim=2, endtim=0.01)[0])
+    r = sphdyna("run", deck, "--out", tmp_path / "o", *args)
+    assert r.returncode == 2
+    assert message in r.stderr and len(r.stderr.strip().splitlines()) == 1

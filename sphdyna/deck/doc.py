@@ -249,7 +249,11 @@ SPH test, a water column on a plate), and what sphdyna does with each:
   `$ sphdyna: user_h = module:function` (stored as `Scene.user_h`; the module is looked up
   next to the deck, `Scene.deck_dir`). `$ sphdyna: artificial_stress = EPS` (a number in
   [0, 1] or `&PARAMETER`) switches on Monaghan's artificial stress for the parts with
-  strength (docs/theory.md, *Solids*). Any other `$ sphdyna:` line is an error.
+  strength (docs/theory.md, *Solids*). `$ sphdyna: probe = X, Y[, Z]` (any number of
+  them; `sphdyna run --probe X,Y[,Z]` adds more) is a pressure probe: the pressure, density
+  and velocity interpolated at the point (Shepard's kernel sum over the particles), written
+  to `DIR/<stem>_probes.csv` at the glstat interval. Any other `$ sphdyna:` line is an
+  error.
 * `*SECTION_SPH_INTERACTION` is read as `*SECTION_SPH` (`interaction=True`).
 
 ## Keywords

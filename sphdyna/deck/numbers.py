@@ -30,6 +30,15 @@ def parse_float(text: str) -> float:
     return value
 
 
+def parse_point(text: str) -> tuple[float, float, float]:
+    """'x, y' or 'x, y, z' (commas or blanks between): a point; z is 0 when left out."""
+    parts = [p for p in re.split(r"[,\s]+", text.strip()) if p]
+    if len(parts) not in (2, 3):
+        raise ValueError(f"{text.strip()!r}: expected x, y or x, y, z")
+    xyz = [parse_float(p) for p in parts] + [0.0] * (3 - len(parts))
+    return xyz[0], xyz[1], xyz[2]
+
+
 # Reals beyond this are refused: products of a few deck values must stay finite (LS-DYNA's
 # common single-precision build stops at 3.4e38; 1e20 is the usual "never" of its decks).
 MAX_REAL = 1e100

@@ -15,7 +15,7 @@ from sphdyna.model.scene import Scene
 from . import expr
 from .cards import Card, F, Keyword
 from .keywords import DEFINES, KEYWORDS, FieldProblem, refusal_reason, skip_reason
-from .numbers import check_magnitude, parse_float, parse_int
+from .numbers import check_magnitude, parse_float, parse_int, parse_point
 from .source import Block, include_names, load_text, split_blocks
 from .table import read_table
 
@@ -26,6 +26,7 @@ _DFLAG = {1: (True, False), 2: (True, True), 4: (False, True), 5: (False, False)
 _PARAM_TYPES = {"R": float, "I": int, "C": str}
 _USER_H = re.compile(r"^\$\s*sphdyna:\s*user_h\s*=\s*(\S+)\s*$", re.I)
 _ART_STRESS = re.compile(r"^\$\s*sphdyna:\s*artificial_stress\s*=\s*(\S+)\s*$", re.I)
+_PROBE = re.compile(r"^\$\s*sphdyna:\s*probe\s*=\s*(.+?)\s*$", re.I)
 
 
 def effective_width(width: int, long: bool, i10: bool) -> int:
@@ -59,6 +60,7 @@ class DeckReader:
         self.notes: list[str] = []
         self.user_h = None
         self.artificial_stress = None   # (text, file, line) of the directive
+        self.probes: list[tuple] = []   # ((x, y, z), file, line) of each probe directive
         self.files: list[str] = []
         self.singles: dict[str, object] = {}
         self.dicts: dict[str, dict] = {}
@@ -122,6 +124,14 @@ class DeckReader:
             self._block(block)
 
     def _directive(self, d):
+        mp = _PROBE.match(d.text.strip())
+        if mp:
+            try:
+                xyz = parse_point(mp.group(1))
+            except ValueError as exc:
+                raise InputError(f"probe: {exc}", file=d.file, line=d.line) from None
+            self.probes.append((xyz, d.file, d.line))
+            return
         ma = _ART_STRESS.match(d.text.strip())
         if ma:
             # a number or &PARAMETER, resolved once the deck is read (parameters may follow)
@@ -137,7 +147,7 @@ class DeckReader:
             return
         raise InputError(f"unknown sphdyna directive {d.text.strip()!r} "
                          "(known: '$ sphdyna: user_h = module:function', "
-                         "'$ sphdyna: artificial_stress = 0.3')",
+                         "'$ sphdyna: artificial_stress = 0.3', '$ sphdyna: probe = x, y, z')",
                          file=d.file, line=d.line)
 
     # ------------------------------------------------------------ one keyword
@@ -555,7 +565,7 @@ class DeckReader:
             deck_dir=os.path.dirname(os.path.abspath(self.path)),
             parameters={self.param_names[k]: v for k, v in self.params.items()},
             warnings=warnings, user_h=self.user_h, loc=(self.path, 1),
-            artificial_stress=self._artificial_stress(),
+            artificial_stress=self._artificial_stress(), probes=list(self.probes),
             skipped=list(self.skipped), unmodelled=list(self.unmodelled),
             unmodelled_ids=dict(self.unmodelled_ids), **kwargs,
         )

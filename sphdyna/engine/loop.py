@@ -480,6 +480,16 @@ class Simulation:
             out["failed"] = sol.failed.astype(np.uint8)
         return out
 
+    def probes(self, pts):
+        """Pressure, density, velocity and the kernel sum at each probe point (rows of
+        pts, [k, 3]) from the real particles (monitor.probe_values)."""
+        cfg, st = self.cfg, self.st
+        n, dim = st.n, cfg.dim
+        out = np.empty((pts.shape[0], 3 + dim))
+        monitor.probe_values(np.ascontiguousarray(pts[:, :dim]), st.x, st.h, st.mass, st.rho,
+                             self.p_all[:n], st.v, dim, cfg.kern, cfg.supp, out)
+        return out
+
     def glstat(self):
         row = monitor.glstat_row(self.t, self.cycle, self.dt, self.st, self.nnb, self.body)
         if self.st.solid is not None:

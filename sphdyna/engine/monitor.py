@@ -4,6 +4,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
+from . import kernels
+
 # Below these mean neighbour counts a part is starved: its kernel sums no longer
 # approximate anything (a lattice at CSLH = 1.2 with the cubic spline has about 17 in 2D
 # and 57 in 3D).
@@ -37,6 +39,36 @@ def glstat_row(t, cycle, dt, st, nnb, body):
         "neighbours_min": int(nnb.min()) if n else 0,
         "neighbours_mean": float(nnb.mean()) if n else 0.0,
     }
+
+
+@njit(cache=True, parallel=True)
+def probe_values(pts, x, h, mass, rho, p, v, dim, kern, supp, out):
+    """Shepard's kernel interpolation at each probe point (Shepard 1968; Monaghan 2005,
+    sec. 2): f(r) = sum_j V_j f_j W(r - x_j, h_j) / sum_j V_j W(r - x_j, h_j), V_j = m_j /
+    rho_j, over the real particles. out[k] = pressure, density, velocity (dim), and the
+    kernel sum itself (about 1 inside the fluid, below 0.5 outside it; NaN values where no
+    particle reaches the point)."""
+    n = x.shape[0]
+    for k in prange(pts.shape[0]):
+        acc = np.zeros(3 + dim)
+        for j in range(n):
+            r2 = 0.0
+            for a in range(dim):
+                d = pts[k, a] - x[j, a]
+                r2 += d * d
+            hj = h[j]
+            if r2 >= (supp * hj) ** 2:
+                continue
+            wv = mass[j] / rho[j] * kernels.w(np.sqrt(r2), hj, dim, kern)
+            acc[0] += wv * p[j]
+            acc[1] += wv * rho[j]
+            for a in range(dim):
+                acc[2 + a] += wv * v[j, a]
+            acc[2 + dim] += wv
+        total = acc[2 + dim]
+        for c in range(2 + dim):
+            out[k, c] = acc[c] / total if total > 0.0 else np.nan
+        out[k, 2 + dim] = total
 
 
 def part_neighbours(st, nnb, nparts):

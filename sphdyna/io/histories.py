@@ -45,6 +45,7 @@ class Histories:
         node = np.unique(np.concatenate(node)) if node else np.zeros(0, np.int64)
         self.node_sph = node[np.isin(node, st.nid)]
         struct = st.structures
+        self.probes = np.array([xyz for xyz, _, _ in scene.probes], dtype=float).reshape(-1, 3)
         self.node_rigid = node[~np.isin(node, st.nid)]
         if self.node_rigid.size:
             self._rigid_rows = _rows_of(struct.node_ids, self.node_rigid)
@@ -87,6 +88,21 @@ class Histories:
             S[:, :3] -= p[:, None]
             cols += [*S.T, vm, st.solid.eps_p[r]]
         return [[t, int(nid), *(c[k] for c in cols)] for k, nid in enumerate(self.sph)]
+
+
+PROBES = ["time", "probe", "x", "y", "z", "pressure", "density", "vx", "vy", "vz",
+          "kernel_sum"]
+
+
+def probe_rows(sim, pts):
+    """One row per probe point (numbered from 1, in the order given)."""
+    vals = sim.probes(pts)
+    dim = vals.shape[1] - 3
+    rows = []
+    for k, xyz in enumerate(pts):
+        vel = list(vals[k, 2:2 + dim]) + [0.0] * (3 - dim)
+        rows.append([sim.t, k + 1, *xyz, vals[k, 0], vals[k, 1], *vel, vals[k, 2 + dim]])
+    return rows
 
 
 def matsum(sim, parts):

@@ -65,7 +65,7 @@ def clear_run_files(out_dir, stem, keep=()):
     own = {f"{stem}.pvd", f"{stem}.partial.pvd", f"{stem}_glstat.csv", f"{stem}.log",
            f"{stem}_run.json", f"{stem}_surfaces.pvd", f"{stem}_surfaces.partial.pvd",
            f"{stem}_rcforc.csv", f"{stem}_rbdout.csv", f"{stem}_nodout.csv",
-           f"{stem}_sphout.csv", f"{stem}_matsum.csv"} - set(keep)
+           f"{stem}_sphout.csv", f"{stem}_matsum.csv", f"{stem}_probes.csv"} - set(keep)
     for name in os.listdir(out_dir):
         if name in own or state.match(name) or name in {f + ".part" for f in own}:
             os.remove(os.path.join(out_dir, name))

@@ -95,6 +95,8 @@ class Scene:
     # `$ sphdyna: artificial_stress = EPS`: Monaghan's cure of the tensile instability for
     # parts with strength (docs/theory.md); 0 = off
     artificial_stress: float = 0.0
+    # pressure probes ('$ sphdyna: probe = x, y, z' or --probe): ((x, y, z), file, line)
+    probes: list = field(default_factory=list)
     # where *TITLE and friends were written, for error messages about the deck as a whole
     loc: tuple[str, int] = ("", 0)
 

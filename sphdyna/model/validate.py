@@ -109,6 +109,11 @@ class _Checker:
         """*DATABASE_HISTORY_*: each id names a node (an SPH particle for _SPH) or a node
         set that exists."""
         s = self.s
+        for xyz, file, line in s.probes:
+            if s.sph.idim != 3 and xyz[2] != 0.0:
+                raise InputError(f"probe {xyz[0]:g}, {xyz[1]:g}, {xyz[2]:g}: a 2D deck (IDIM "
+                                 f"{s.sph.idim}) lies in the x-y plane, so z must be 0",
+                                 file=file, line=line)
         if not s.history_requests:
             return
         sph_ids = np.unique(np.concatenate([np.asarray(s.sph_elements.nid, dtype=np.int64)]
