@@ -216,8 +216,11 @@ def check(deck, as_json, params):
               help="a pressure probe: the kernel-interpolated pressure, density and velocity "
                    "at the point, in DIR/<stem>_probes.csv at the glstat interval (repeat "
                    "for more)")
+@click.option("--restart", "restart", default=None, type=click.Path(file_okay=False),
+              metavar="DIR", help="continue the run in DIR from its checkpoint "
+                                  "(DIR/<stem>.restart)")
 @_guard
-def run(deck, out_dir, params, end_time, user_h, quiet, ncpu, probes):
+def run(deck, out_dir, params, end_time, user_h, quiet, ncpu, probes, restart):
     """Run DECK and write a VTU time series (+ PVD), a glstat CSV, the log and a run
     record (<stem>.log, <stem>_run.json)."""
     from . import runner
@@ -229,11 +232,27 @@ def run(deck, out_dir, params, end_time, user_h, quiet, ncpu, probes):
         scene.probes.append((xyz, "--probe", k + 1))
     _check_probes(scene)
     stem = os.path.splitext(os.path.basename(deck))[0]
-    out_dir = out_dir or os.path.join("out", stem)
-    cfg, st = setup.build(scene, user_h=user_h)
+    resume = None
+    if restart is not None:
+        if out_dir is not None and os.path.abspath(out_dir) != os.path.abspath(restart):
+            raise InputError(f"--restart {restart} continues the run in that folder: leave "
+                             "--out out (or give the same folder)")
+        out_dir = restart
+        try:
+            resume = runner.load_restart(out_dir, stem)
+        except runner.RunError as exc:
+            raise InputError(str(exc)) from None
+        cfg, st = resume["sim"].cfg, resume["sim"].st
+        if end_time is None:
+            # the deck's ENDTIM (an extended run), not the stopped run's --end-time
+            end_time = scene.termination.endtim if scene.termination is not None else None
+    else:
+        out_dir = out_dir or os.path.join("out", stem)
+        cfg, st = setup.build(scene, user_h=user_h)
     _output_folder(out_dir)
     record = runner.RunRecord(out_dir, stem, deck, _overrides(params), threads, scene, cfg, st)
-    log = runner.Log(quiet=quiet, file=os.path.join(out_dir, f"{stem}.log"))
+    log = runner.Log(quiet=quiet, file=os.path.join(out_dir, f"{stem}.log"),
+                     append=resume is not None)
     for w in list(scene.warnings) + list(cfg.notes):
         log.warn(w)
     signal.signal(signal.SIGTERM, _terminate)  # a batch system's stop: like Ctrl-C
@@ -242,7 +261,7 @@ def run(deck, out_dir, params, end_time, user_h, quiet, ncpu, probes):
         signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
     try:
         runner.run(cfg, st, out_dir, stem, log, end_time=end_time, record=record,
-                   requests=Histories(scene, st))
+                   requests=Histories(scene, st), resume=resume)
     except BaseException as exc:
         record.finish(exc, log)
         raise

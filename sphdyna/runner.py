@@ -29,13 +29,13 @@ class Log:
     A closed stream (``sphdyna run ... 2>&1 | head``) silences the log; the run goes on.
     ``file``: the whole log is also written there, every line with its wall-clock time."""
 
-    def __init__(self, stream=None, quiet=False, file=None):
+    def __init__(self, stream=None, quiet=False, file=None, append=False):
         self.stream = stream or sys.stderr
         self.tty = hasattr(self.stream, "isatty") and self.stream.isatty()
         self.quiet = quiet
         self._bar = False
         self._t0 = _time.perf_counter()
-        self.file = open(file, "w") if file else None
+        self.file = open(file, "a" if append else "w") if file else None
         self.warnings: list[str] = []
 
     def _keep(self, line):
@@ -175,35 +175,107 @@ def kernels_cached(st) -> bool:
     return bool(cache) and bool(glob.glob(os.path.join(cache, "*", name)))
 
 
-def run(cfg, st, out_dir, stem, log: Log, end_time=None, record=None, requests=None):
+RESTART_VERSION = 1
+
+
+def restart_path(out_dir, stem):
+    return os.path.join(out_dir, f"{stem}.restart")
+
+
+def load_restart(out_dir, stem):
+    """The checkpoint a run of ``stem`` left in ``out_dir`` (RunError when there is none
+    or it is not one of this version's)."""
+    import pickle
+    path = restart_path(out_dir, stem)
+    if not os.path.exists(path):
+        raise RunError(f"no checkpoint to restart from: {path} does not exist (a run writes "
+                       "it at *DATABASE_BINARY_D3DUMP / _RUNRSF cycles, at its end and when "
+                       "it is stopped)")
+    try:
+        with open(path, "rb") as fh:
+            ckpt = pickle.load(fh)
+    except Exception as exc:  # a truncated or foreign file
+        raise RunError(f"{path} is not a readable checkpoint ({type(exc).__name__})") from None
+    if not isinstance(ckpt, dict) or ckpt.get("version") != RESTART_VERSION:
+        raise RunError(f"{path} was written by another version of sphdyna; run the deck "
+                       "again from the start")
+    return ckpt
+
+
+class _Stop:
+    """SIGINT / SIGTERM during the cycles: the run stops at the end of the cycle, writes a
+    checkpoint and raises Interrupted; a second signal stops it at once."""
+
+    def __init__(self):
+        self.name = None
+        self._old = {}
+
+    def __enter__(self):
+        import signal
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            try:
+                self._old[sig] = signal.signal(sig, self._handler)
+            except ValueError:   # not the main thread: signals stay as they are
+                pass
+        return self
+
+    def _handler(self, signum, frame):
+        import signal
+        name = "SIGTERM" if signum == signal.SIGTERM else "SIGINT"
+        if self.name is not None:
+            raise Interrupted(name)
+        self.name = name
+
+    def __exit__(self, *exc):
+        import signal
+        for sig, old in self._old.items():
+            signal.signal(sig, old)
+        return False
+
+
+def run(cfg, st, out_dir, stem, log: Log, end_time=None, record=None, requests=None,
+        resume=None):
+    """The run; ``resume``: a checkpoint (load_restart) to continue from instead of the
+    scene's start, with its states, statistics and histories kept as they were then."""
+    if resume is not None:
+        sim = resume["sim"]
+        cfg, st = sim.cfg, sim.st
     if end_time is not None:
         cfg.endtim = float(end_time)
     if cfg.endtim <= 0 and cfg.endcyc <= 0:
         raise RunError("nothing to run: ENDTIM and ENDCYC of *CONTROL_TERMINATION are both 0")
     os.makedirs(out_dir, exist_ok=True)
-    clear_run_files(out_dir, stem, keep=(f"{stem}.log",))
-    series = PvdSeries(out_dir, stem)
-    glstat = GlstatCsv(os.path.join(out_dir, f"{stem}_glstat.csv"),
+    sizes = resume["sizes"] if resume is not None else {}
+
+    def table(name, columns):
+        path = os.path.join(out_dir, f"{stem}_{name}.csv")
+        return TableCsv(path, columns, resume_at=sizes.get(path))
+
+    if resume is None:
+        clear_run_files(out_dir, stem, keep=(f"{stem}.log",))
+    series = PvdSeries(out_dir, stem, entries=resume["entries"] if resume else None)
+    glstat_path = os.path.join(out_dir, f"{stem}_glstat.csv")
+    glstat = GlstatCsv(glstat_path,
                        extra=(("plastic_work",) if st.solid is not None else ())
-                       + (("rigid_kinetic_energy",) if st.structures is not None else ()))
+                       + (("rigid_kinetic_energy",) if st.structures is not None else ()),
+                       resume_at=sizes.get(glstat_path))
     if not kernels_cached(st):
         log.info("compiling kernels (the first run of this install only; later runs start "
                  "at once) ...")
     t_wall = _time.perf_counter()
-    sim = Simulation(cfg, st)
+    if resume is None:
+        sim = Simulation(cfg, st)
     struct = st.structures
     if struct is not None:
-        surfaces = PvdSeries(out_dir, f"{stem}_surfaces")
+        surfaces = PvdSeries(out_dir, f"{stem}_surfaces",
+                             entries=resume["surface_entries"] if resume else None)
         rc_dt = cfg.rcforc_dt if cfg.rcforc_dt > 0 else cfg.glstat_dt
         rb_dt = cfg.rbdout_dt if cfg.rbdout_dt > 0 else cfg.glstat_dt
-        rcforc = TableCsv(os.path.join(out_dir, f"{stem}_rcforc.csv"),
-                          ["time", "contact", "fx", "fy", "fz", "force", "impulse_x",
-                           "impulse_y", "impulse_z"])
-        rbdout = TableCsv(os.path.join(out_dir, f"{stem}_rbdout.csv"),
-                          ["time", "part", "x", "y", "z", "dx", "dy", "dz", "vx", "vy", "vz",
-                           "wx", "wy", "wz", "fx", "fy", "fz"])
+        rcforc = table("rcforc", ["time", "contact", "fx", "fy", "fz", "force", "impulse_x",
+                                  "impulse_y", "impulse_z"])
+        rbdout = table("rbdout", ["time", "part", "x", "y", "z", "dx", "dy", "dz", "vx", "vy",
+                                  "vz", "wx", "wy", "wz", "fx", "fy", "fz"])
         histories = [(rcforc, rc_dt, struct.rcforc_rows), (rbdout, rb_dt, struct.rbdout_rows)]
-        next_hist = [0.0, 0.0]
         for b in struct.bodies:
             log.info(f"rigid part {b.pid} {b.title!r}: mass {b.mass:.6g}, "
                      + ("fixed" if b.fixed and not b.motions else
@@ -212,116 +284,152 @@ def run(cfg, st, out_dir, stem, log: Log, end_time=None, record=None, requests=N
             log.info(f"contact {c.cid} {c.name!r}: {int(c.slave.sum())} particles against "
                      f"{c.segs.size} segments")
     else:
-        histories, next_hist = [], []
+        histories = []
     # *DATABASE_NODOUT / _SPHOUT (for the *DATABASE_HISTORY_* ids) and _MATSUM
     if requests is not None and cfg.nodout_dt > 0 and (requests.node_sph.size
                                                       or requests.node_rigid.size):
-        histories.append((TableCsv(os.path.join(out_dir, f"{stem}_nodout.csv"), NODOUT),
-                          cfg.nodout_dt, lambda t: requests.nodout(sim)))
+        histories.append((table("nodout", NODOUT), cfg.nodout_dt,
+                          lambda t: requests.nodout(sim)))
     if requests is not None and cfg.sphout_dt > 0 and requests.sph.size:
-        histories.append((TableCsv(os.path.join(out_dir, f"{stem}_sphout.csv"),
-                                   requests.sphout_columns(st)),
-                          cfg.sphout_dt, lambda t: requests.sphout(sim)))
+        histories.append((table("sphout", requests.sphout_columns(st)), cfg.sphout_dt,
+                          lambda t: requests.sphout(sim)))
     if requests is not None and requests.probes.shape[0]:
-        histories.append((TableCsv(os.path.join(out_dir, f"{stem}_probes.csv"), PROBES),
+        histories.append((table("probes", PROBES),
                           cfg.glstat_dt if cfg.glstat_dt > 0 else cfg.out_dt,
                           lambda t: probe_rows(sim, requests.probes)))
     if cfg.matsum_dt > 0:
-        histories.append((TableCsv(os.path.join(out_dir, f"{stem}_matsum.csv"), MATSUM),
-                          cfg.matsum_dt, lambda t: matsum(sim, cfg.parts)))
-    next_hist += [0.0] * (len(histories) - len(next_hist))
+        histories.append((table("matsum", MATSUM), cfg.matsum_dt,
+                          lambda t: matsum(sim, cfg.parts)))
     for part in cfg.parts:
         log.info(f"part {part.pid} {part.title!r}: {part.count} particles, h0={part.h0:.6g}")
     log.info(f"{cfg.dim}D, {st.n} particles, kernel {cfg.kern}, end time {cfg.endtim:g}")
     end = cfg.endtim if cfg.endtim > 0 else float("inf")
     out_dt = cfg.out_dt if cfg.out_dt > 0 else (end if end < float("inf") else 0.0)
     gl_dt = cfg.glstat_dt if cfg.glstat_dt > 0 else out_dt
-    next_out = out_dt if out_dt > 0 else float("inf")
-    next_gl = gl_dt if gl_dt > 0 else float("inf")
-    states = 0
+    if resume is None:
+        loop = dict(next_out=out_dt if out_dt > 0 else float("inf"),
+                    next_gl=gl_dt if gl_dt > 0 else float("inf"),
+                    next_hist=[0.0] * len(histories), states=0, dt_first=None)
+    else:
+        loop = dict(resume["loop"])
+        loop["next_hist"] = list(loop["next_hist"])
+        log.info(f"restart from {restart_path(out_dir, stem)}: t={sim.t:.6g}, cycle "
+                 f"{sim.cycle}, {loop['states']} states kept")
+        import numba
+        if resume.get("threads") != numba.get_num_threads():
+            log.warn(f"the checkpoint was written by a run on {resume.get('threads')} "
+                     f"thread(s), this one has {numba.get_num_threads()}: sums are taken in "
+                     "another order, so the states differ from an uninterrupted run in the "
+                     "last digits (use --ncpu for the same)")
+    next_hist = loop["next_hist"]
 
     def write_histories(force=False):
-        for k, (table, dt_k, rows) in enumerate(histories):
+        for k, (tab, dt_k, rows) in enumerate(histories):
             if force or sim.t >= next_hist[k] - 1e-9 * max(sim.dt, 1e-300):
-                table.write_rows(rows(sim.t))
+                tab.write_rows(rows(sim.t))
                 next_hist[k] = _next_time(sim.t + 1e-9 * max(sim.dt, 1e-300), dt_k) \
                     if dt_k > 0 else float("inf")
 
     def write_state():
-        nonlocal states
         if struct is not None:
             surfaces.add(sim.t, struct.x[:, :cfg.dim] if cfg.dim == 2 else struct.x,
                          {"velocity": struct.vel[:, :cfg.dim]}, cells=struct.cells,
                          cell_data={"part_id": struct.cell_part})
         name = series.add(sim.t, st.x, sim.point_data())
-        states += 1
+        loop["states"] += 1
         if record is not None:
-            record.progress(sim, states)
+            record.progress(sim, loop["states"])
         for w in sim.starvation():
             log.warn(w)
         dmin, d0, paired, warnings = sim.pairing()
-        log.info(f"state {states - 1}: t={sim.t:.6g} cycle {sim.cycle} dt={sim.dt:.3g} "
-                 f"-> {name} (min pair distance {dmin:.3g}, initially {d0:.3g}; "
-                 f"paired {100 * paired:.1f} %)")
+        log.info(f"state {loop['states'] - 1}: t={sim.t:.6g} cycle {sim.cycle} "
+                 f"dt={sim.dt:.3g} -> {name} (min pair distance {dmin:.3g}, initially "
+                 f"{d0:.3g}; paired {100 * paired:.1f} %)")
         for w in warnings:
             log.warn(w)
 
+    def checkpoint():
+        """Everything the run needs to go on, written whole (a .part file renamed)."""
+        import pickle
+        import numba
+        ckpt = dict(version=RESTART_VERSION, sim=sim, loop=loop, entries=series.entries,
+                    threads=numba.get_num_threads(),
+                    surface_entries=surfaces.entries if struct is not None else None,
+                    sizes={glstat.path: glstat.size(),
+                           **{tab.path: tab.size() for tab, _, _ in histories}})
+        path = restart_path(out_dir, stem)
+        with open(path + ".part", "wb") as fh:
+            pickle.dump(ckpt, fh, protocol=pickle.HIGHEST_PROTOCOL)
+        os.replace(path + ".part", path)
+
+    dump = cfg.dump_cycles
+    t_first = None
     try:
-        glstat.write(sim.glstat())
-        write_histories(force=True)
-        write_state()
-        dt_first = None
-        # As LS-DYNA: the step is never shortened for output or for the end time; a state
-        # (or glstat row) is written at the first cycle at or past its time, with that
-        # cycle's own time, and the run ends at the first cycle at or past ENDTIM.
-        while sim.t < end and (cfg.endcyc <= 0 or sim.cycle < cfg.endcyc):
-            dt = sim.stable_dt()
-            if not (dt > 0) or dt != dt:
-                raise RunError(f"time step {dt} is not positive at t={sim.t:.6g}")
-            if dt_first is None:
-                dt_first = dt
-            elif cfg.dtmin > 0 and dt < cfg.dtmin * dt_first:
-                raise RunError(f"the time step {dt:.3g} fell below DTMIN x the first step "
-                               f"({cfg.dtmin:g} x {dt_first:.3g}) at t={sim.t:.6g} "
-                               "(*CONTROL_TERMINATION DTMIN)")
-            sim.step(dt)
-            if sim.cycle == 1:
-                # the first cycle compiles what was not cached: the speed line leaves it out
-                t_first = _time.perf_counter()
-            slack = 1e-9 * dt  # accumulated rounding of t must not skip a state by a cycle
-            done = sim.t >= end - slack or (cfg.endcyc > 0 and sim.cycle >= cfg.endcyc)
-            if sim.t >= next_gl - slack or done:
+        with _Stop() as stop:
+            if resume is None:
                 glstat.write(sim.glstat())
-                next_gl = _next_time(sim.t + slack, gl_dt) if gl_dt > 0 else next_gl
-            if histories:
-                write_histories(force=done)
-            while sim.deactivated:
-                log.warn(sim.deactivated.pop(0))
-            if sim.t >= next_out - slack or done:
+                write_histories(force=True)
                 write_state()
-                next_out = _next_time(sim.t + slack, out_dt) if out_dt > 0 else next_out
-            if done:
-                break
-            log.progress(sim.t, end, sim.cycle, sim.dt, _time.perf_counter() - t_wall)
+            # As LS-DYNA: the step is never shortened for output or for the end time; a
+            # state (or glstat row) is written at the first cycle at or past its time, with
+            # that cycle's own time, and the run ends at the first cycle at or past ENDTIM.
+            while sim.t < end and (cfg.endcyc <= 0 or sim.cycle < cfg.endcyc):
+                dt = sim.stable_dt()
+                if not (dt > 0) or dt != dt:
+                    raise RunError(f"time step {dt} is not positive at t={sim.t:.6g}")
+                if loop["dt_first"] is None:
+                    loop["dt_first"] = dt
+                elif cfg.dtmin > 0 and dt < cfg.dtmin * loop["dt_first"]:
+                    raise RunError(f"the time step {dt:.3g} fell below DTMIN x the first step "
+                                   f"({cfg.dtmin:g} x {loop['dt_first']:.3g}) at "
+                                   f"t={sim.t:.6g} (*CONTROL_TERMINATION DTMIN)")
+                sim.step(dt)
+                if t_first is None:
+                    # the first cycle compiles what was not cached: the speed line leaves it
+                    t_first, c_first = _time.perf_counter(), sim.cycle
+                slack = 1e-9 * dt  # accumulated rounding of t must not skip a state by a cycle
+                done = sim.t >= end - slack or (cfg.endcyc > 0 and sim.cycle >= cfg.endcyc)
+                if sim.t >= loop["next_gl"] - slack or done:
+                    glstat.write(sim.glstat())
+                    if gl_dt > 0:
+                        loop["next_gl"] = _next_time(sim.t + slack, gl_dt)
+                if histories:
+                    write_histories(force=done)
+                while sim.deactivated:
+                    log.warn(sim.deactivated.pop(0))
+                if sim.t >= loop["next_out"] - slack or done:
+                    write_state()
+                    if out_dt > 0:
+                        loop["next_out"] = _next_time(sim.t + slack, out_dt)
+                # a stopped run can always go on; a finished one when the deck asks for
+                # dumps (a checkpoint holds the whole state: not in every results folder)
+                if stop.name or (dump > 0 and (done or sim.cycle % dump == 0)):
+                    checkpoint()
+                if stop.name:
+                    raise Interrupted(stop.name)
+                if done:
+                    break
+                log.progress(sim.t, end, sim.cycle, sim.dt, _time.perf_counter() - t_wall)
     except RunError as exc:
-        raise RunError(f"{exc}; the {states} state(s) written before are listed in "
+        raise RunError(f"{exc}; the {loop['states']} state(s) written before are listed in "
                        f"{series.pvd_path}") from None
     except KeyboardInterrupt as exc:
         raise Interrupted(getattr(exc, "signal_name", "SIGINT"), series.pvd_path,
-                          states) from None
+                          loop["states"]) from None
     finally:
         glstat.close()
-        for table, _, _ in histories:
-            table.close()
+        for tab, _, _ in histories:
+            tab.close()
     series.finish()
     if struct is not None:
         surfaces.finish()
     now = _time.perf_counter()
     wall = now - t_wall
     speed = ""
-    if sim.cycle > 1:
-        rate = st.n * (sim.cycle - 1) / max(now - t_first, 1e-9)
+    if t_first is not None and sim.cycle > c_first:
+        rate = st.n * (sim.cycle - c_first) / max(now - t_first, 1e-9)
         speed = (f" ({rate:.3g} particle-cycles/s after the first cycle, which took "
                  f"{t_first - t_wall:.2f} s with the set-up)")
-    log.info(f"done: t={sim.t:.6g}, {sim.cycle} cycles, {states} states, {wall:.2f} s{speed}")
+    log.info(f"done: t={sim.t:.6g}, {sim.cycle} cycles, {loop['states']} states, "
+             f"{wall:.2f} s{speed}")
     return sim, series

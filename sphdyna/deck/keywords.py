@@ -464,6 +464,10 @@ DECLARATIONS: list[Keyword] = [
       for name, attr in (("DATABASE_RCFORC", "rcforc"), ("DATABASE_RBDOUT", "rbdout"),
                          ("DATABASE_NODOUT", "nodout"), ("DATABASE_SPHOUT", "sphout"),
                          ("DATABASE_MATSUM", "matsum"))),
+    *(Keyword(name, m.DatabaseDump, store=Store("single", attr),
+              cards=(card(R("cycl"), I("lcdt"), I("beam"), I("npltc"), I("psetid")),))
+      for name, attr in (("DATABASE_BINARY_D3DUMP", "d3dump"),
+                         ("DATABASE_BINARY_RUNRSF", "runrsf"))),
     *(Keyword(name, m.HistoryRequest, store=Store("list", "history_requests"),
               extra={"kind": kind, "sets": sets}, build=_history,
               table=tuple(I(n, default=0) for n in LIST8))

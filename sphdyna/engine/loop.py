@@ -83,6 +83,18 @@ class Simulation:
         self._nearest_at = (-1, None)
         self.pair0 = float(self._nearest().min()) if n else np.inf
 
+    def __setstate__(self, state):
+        """A checkpoint read back: pickling copies each array, so the real rows are made
+        views of the arrays that also hold the ghosts again (as _rebuild leaves them)."""
+        self.__dict__.update(state)
+        st = self.st
+        n = st.n
+        for name in ("x", "v", "rho", "h", "mass", "visc", "pid"):
+            setattr(st, name, getattr(self, name + "_all")[:n])
+        self.active = self.active_all[:n]
+        if st.solid is not None:
+            st.solid.S = st.solid.S_all[:n]
+
     # ---- neighbour list and ghosts -------------------------------------------------------
     def _rebuild(self):
         """Ghosts for the current positions, one grid build over real + ghost particles,

@@ -106,6 +106,7 @@ class RunConfig:
     nodout_dt: float = 0.0       # *DATABASE_NODOUT, _SPHOUT, _MATSUM (0: not written)
     sphout_dt: float = 0.0
     matsum_dt: float = 0.0
+    dump_cycles: int = 0         # *DATABASE_BINARY_D3DUMP / _RUNRSF CYCL (0: no dumps)
 
 
 @dataclass
@@ -493,7 +494,11 @@ def build(scene, user_h=None) -> tuple[RunConfig, State]:
         rbdout_dt=scene.rbdout.dt if scene.rbdout is not None else 0.0,
         nodout_dt=scene.nodout.dt if scene.nodout is not None else 0.0,
         sphout_dt=scene.sphout.dt if scene.sphout is not None else 0.0,
-        matsum_dt=scene.matsum.dt if scene.matsum is not None else 0.0, parts=parts, eos_kind=eos_kind, eos_prm=eos_prm,
+        matsum_dt=scene.matsum.dt if scene.matsum is not None else 0.0,
+        # a card with CYCL 0 still asks for the dump at the end (every 10**18 cycles)
+        dump_cycles=min([int(d.cycl) if d.cycl >= 1 else 10 ** 18
+                         for d in (scene.d3dump, scene.runrsf) if d is not None] or [0]),
+        parts=parts, eos_kind=eos_kind, eos_prm=eos_prm,
         windows=windows, c_ref=c_ref, user_h=hook, user_parts=user_p, title=scene.title,
         notes=notes,
     )

@@ -65,7 +65,8 @@ def clear_run_files(out_dir, stem, keep=()):
     own = {f"{stem}.pvd", f"{stem}.partial.pvd", f"{stem}_glstat.csv", f"{stem}.log",
            f"{stem}_run.json", f"{stem}_surfaces.pvd", f"{stem}_surfaces.partial.pvd",
            f"{stem}_rcforc.csv", f"{stem}_rbdout.csv", f"{stem}_nodout.csv",
-           f"{stem}_sphout.csv", f"{stem}_matsum.csv", f"{stem}_probes.csv"} - set(keep)
+           f"{stem}_sphout.csv", f"{stem}_matsum.csv", f"{stem}_probes.csv",
+           f"{stem}.restart"} - set(keep)
     for name in os.listdir(out_dir):
         if name in own or state.match(name) or name in {f + ".part" for f in own}:
             os.remove(os.path.join(out_dir, name))
@@ -77,13 +78,25 @@ class PvdSeries:
     only for a run that ended normally (a build tool can rely on it), and a failed or
     interrupted run leaves its readable states listed in the partial PVD."""
 
-    def __init__(self, out_dir, stem):
+    def __init__(self, out_dir, stem, entries=None):
+        """entries: a restart's states so far (their files are kept; any state file past
+        them, written after the checkpoint, is removed)."""
         self.out_dir = os.fspath(out_dir)
         self.stem = stem
-        self.entries: list[tuple[float, str]] = []
+        self.entries: list[tuple[float, str]] = list(entries or [])
         os.makedirs(self.out_dir, exist_ok=True)
         self.final_path = os.path.join(self.out_dir, f"{stem}.pvd")
         self.pvd_path = os.path.join(self.out_dir, f"{stem}.partial.pvd")
+        if entries is not None:
+            kept = {name for _, name in self.entries}
+            state = re.compile(re.escape(stem) + r"_\d{4,}\.vtu$")
+            for name in os.listdir(self.out_dir):
+                if state.match(name) and name not in kept:
+                    os.remove(os.path.join(self.out_dir, name))
+            for stale in (self.final_path, self.pvd_path):
+                if os.path.exists(stale):
+                    os.remove(stale)
+            self._write_pvd()
 
     def finish(self):
         _replace(self.pvd_path, self.final_path)

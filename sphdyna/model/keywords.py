@@ -868,6 +868,16 @@ class HistoryRequest(Record):
 
 
 @dataclass(kw_only=True)
+class DatabaseDump(Record):
+    """*DATABASE_BINARY_D3DUMP, _RUNRSF: a checkpoint every CYCL cycles."""
+    cycl: float = 0.0
+    lcdt: int = 0
+    beam: int = 0
+    npltc: int = 0
+    psetid: int = 0
+
+
+@dataclass(kw_only=True)
 class ControlContact(Record):
     """*CONTROL_CONTACT, its first card: SLSFAC scales SOFT 0's segment stiffness."""
     slsfac: float = 0.1

@@ -13,7 +13,7 @@ from .keywords import (
     InitialVelocityNodes, LoadBody,
     Material, Nodes, NodeSet, Part, PartSet, RigidwallPlanar, SectionSPH,
     SpcNode, SpcSet, SphElements, SymmetryPlane,
-    ContactNodesToSurface, ControlContact, DatabaseAscii, HistoryRequest, ExtraNodes, PrescribedMotionRigid, SectionShell,
+    ContactNodesToSurface, ControlContact, DatabaseAscii, DatabaseDump, HistoryRequest, ExtraNodes, PrescribedMotionRigid, SectionShell,
     RigidBodies, SegmentSet,
     SectionSolid,
     ShellElements, SolidElements,
@@ -76,6 +76,8 @@ class Scene:
     nodout: DatabaseAscii | None = None
     sphout: DatabaseAscii | None = None
     matsum: DatabaseAscii | None = None
+    d3dump: DatabaseDump | None = None
+    runrsf: DatabaseDump | None = None
     rcforc: DatabaseAscii | None = None
     rbdout: DatabaseAscii | None = None
     d3plot: DatabaseBinaryD3plot | None = None

@@ -232,6 +232,8 @@ INERT: tuple[Inert, ...] = (
           "mass and contact offset)"),
     Inert(k.SectionSolid, ("elform", "aet"), "element options: a rigid part's solid elements "
           "are never integrated"),
+    Inert(k.DatabaseDump, ("lcdt", "beam", "npltc", "psetid"), "options of LS-DYNA's own "
+          "dump files; a checkpoint holds the whole run"),
     Inert(k.ControlContact, ("rwpnal",), "the penalty of rigid walls, which are kinematic "
           "constraints here"),
     Inert(k.ControlContact, ("islchk", "shlthk", "penopt", "thkchg", "orien", "enmass"),
@@ -261,7 +263,8 @@ INERT: tuple[Inert, ...] = (
 def _records(scene):
     """Every keyword object of the scene (tables and sets aside)."""
     singles = (scene.termination, scene.timestep, scene.sph, scene.bulk_viscosity,
-               scene.damping, scene.d3plot, scene.glstat, scene.contact_control)
+               scene.damping, scene.d3plot, scene.glstat, scene.contact_control,
+               scene.d3dump, scene.runrsf)
     yield from (s for s in singles if s is not None)
     for d in (scene.sections, scene.parts, scene.materials, scene.eos, scene.curves,
               scene.boxes):

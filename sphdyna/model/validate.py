@@ -35,7 +35,7 @@ KEYWORD_OF = {
     k.PrescribedMotionRigid: "BOUNDARY_PRESCRIBED_MOTION_RIGID", k.DatabaseAscii: "DATABASE_RCFORC",
     k.ExtraNodes: "CONSTRAINED_EXTRA_NODES_NODE", k.SegmentSet: "SET_SEGMENT",
     k.RigidBodies: "CONSTRAINED_RIGID_BODIES", k.ControlContact: "CONTROL_CONTACT",
-    k.HistoryRequest: "DATABASE_HISTORY_NODE",
+    k.HistoryRequest: "DATABASE_HISTORY_NODE", k.DatabaseDump: "DATABASE_BINARY_D3DUMP",
 }
 
 
