@@ -212,3 +212,49 @@ def test_bad_probes_are_refused(tmp_path, args, message):
     r = sphdyna("run", deck, "--out", tmp_path / "o", *args)
     assert r.returncode == 2
     assert message in r.stderr and len(r.stderr.strip().splitlines()) == 1
+
+
+def test_damping_energy_and_external_work_of_a_falling_block(tmp_path):
+    """A block falling freely (its particles all move alike, so no pair force acts) under
+    gravity g with *DAMPING_GLOBAL D: v = (g / D)(1 - exp(-D t)); the external work is M g
+    times the fall, the damping energy int D M v^2 dt, and the energy ratio 1."""
+    g, D, T = 9.81, 2.0, 0.5
+    lines = ["*KEYWORD", "*CONTROL_TERMINATION", f10(T), "*DATABASE_BINARY_D3PLOT", f10(T),
+             "*DATABASE_GLSTAT", f10(0.05), "*PART", "water", f10(1, 1, 1, 1),
+             "*SECTION_SPH", f10(1, 1.2), "*MAT_NULL", f10(1, 1000.0),
+             "*EOS_LINEAR_POLYNOMIAL", f10(1, 0.0, 2.2e7),
+             "*DEFINE_SPH_MESH_BOX", f10(0.0, 0.0, 0.0, 1.0, 1.0, 1.0), f10(1, 4, 4, 4),
+             "*LOAD_BODY_Z", f10(1), "*DEFINE_CURVE", f10(1), f"{0.0:>20}{g:>20}",
+             f"{10.0:>20}{g:>20}", "*DAMPING_GLOBAL", f10(0, D), "*END"]
+    deck = tmp_path / "fall.k"
+    deck.write_text("\n".join(lines) + "\n")
+    r = sphdyna("run", deck, "--out", tmp_path / "o")
+    assert r.returncode == 0, r.stderr
+    M = 1000.0
+    for row in rows(tmp_path / "o" / "fall_glstat.csv")[1:]:
+        t = float(row["time"])
+        v = g / D * (1.0 - np.exp(-D * t))
+        fall = g / D * (t - (1.0 - np.exp(-D * t)) / D)
+        e_d = M * g * g / D * (t - 2.0 * (1.0 - np.exp(-D * t)) / D
+                               + (1.0 - np.exp(-2.0 * D * t)) / (2.0 * D))
+        assert float(row["kinetic_energy"]) == pytest.approx(0.5 * M * v * v, rel=2e-3)
+        assert float(row["external_work"]) == pytest.approx(M * g * fall, rel=2e-3)
+        assert float(row["damping_energy"]) == pytest.approx(e_d, rel=2e-3)
+        assert float(row["energy_ratio"]) == pytest.approx(1.0, abs=2e-3)
+
+
+def test_energy_ratio_counts_the_compression_of_a_barotropic_fluid(tmp_path):
+    """The still tank settling with damping and without the energy equation (no EOS needs
+    e, no *DATABASE_GLSTAT): the work gravity does goes into compression and damping, the
+    compression energy the EOS's integral (measured ratio 0.9998 at 0.3 s)."""
+    from sphdyna.validation.decks import tank_deck
+    deck = tmp_path / "tank.k"
+    deck.write_text(tank_deck(dim=2, endtim=0.3, dt_out=0.3)[0])
+    r = sphdyna("run", deck, "--out", tmp_path / "o")
+    assert r.returncode == 0, r.stderr
+    last = rows(tmp_path / "o" / "tank_glstat.csv")[-1]
+    assert float(last["internal_energy"]) == 0.0 and float(last["compression_energy"]) > 0.0
+    assert float(last["energy_ratio"]) == pytest.approx(1.0, abs=0.005)
+    # half the work is stored, half damped out (a spring let go at rest under a weight)
+    assert float(last["compression_energy"]) == pytest.approx(
+        0.5 * float(last["external_work"]), rel=0.02)

@@ -98,6 +98,33 @@ def update_pressure(n, eos_row, eos_kind, eos_prm, rho, rho0, e, pcut, c_floor2,
         c_out[i] = np.sqrt(c2)
 
 
+# 8-point Gauss-Legendre nodes and weights on [-1, 1]
+_GL_X, _GL_W = np.polynomial.legendre.leggauss(8)
+
+
+@njit(cache=True, parallel=True)
+def compression_energy(n, eos_row, eos_kind, eos_prm, rho, rho0, pcut, mass):
+    """The energy stored by compressing the particles when no EOS depends on e and the run
+    does not integrate the energy equation: sum m int_{rho0}^{rho} p(r) / r^2 dr, p cut at
+    PC as in the step (8-point Gauss-Legendre)."""
+    total = 0.0
+    for i in prange(n):
+        r = eos_row[i]
+        a = rho0[i]
+        b = rho[i]
+        half = 0.5 * (b - a)
+        mid = 0.5 * (b + a)
+        s = 0.0
+        for k in range(_GL_X.shape[0]):
+            rr = mid + half * _GL_X[k]
+            p, _ = pressure_sound(eos_kind[r], eos_prm[r], rr, a, 0.0)
+            if p < pcut[i]:
+                p = pcut[i]
+            s += _GL_W[k] * p / (rr * rr)
+        total += mass[i] * half * s
+    return total
+
+
 def reference_sound_speed(kind, prm, rho0, e0):
     """Sound speed at the reference state, used as the floor that keeps c real in tension."""
     _, c2 = pressure_sound(kind, prm, rho0, rho0, e0)

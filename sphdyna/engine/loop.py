@@ -13,6 +13,7 @@ import time
 import numpy as np
 
 from . import boundaries, forces, grid, integrate, kernels, monitor, smoothing, solid
+from .eos import compression_energy as eos_compression_energy
 from .eos import update_pressure
 from .errors import RunError
 import numba
@@ -67,6 +68,10 @@ class Simulation:
         self.warnings: list[str] = []
         self.body = np.zeros(dim)
         self.body3 = np.zeros(3)
+        # the work of the body loads on the particles and the energy *DAMPING_GLOBAL took
+        # out, each step's force times its mid-step velocity (glstat)
+        self.external_work = 0.0
+        self.damping_energy = 0.0
         self.q_peak = float(kernels.Q_PEAK[cfg.kern])
         self.packed = np.empty((0, forces.NPACK))
         self._no_dp = np.zeros(1)
@@ -292,6 +297,7 @@ class Simulation:
         integrate.predict(n, dt, st.x, st.v, self.v_half, self.acc, self.body, st.loaded,
                           self.damp, cfg.damping_scale, st.fixed, has_fixed, st.rho, self.drho,
                           st.e, self.de, cfg.with_energy, self.active)
+        self._energy_flows(dt)
         sol = st.solid
         if sol is not None:
             solid.advance_stress(n, dt, sol.S, sol.sdot, sol.sdot_old, True, self.active,
@@ -352,6 +358,22 @@ class Simulation:
                 self._note_failures(sol)
         self._check_health()
         self.timers["update"] += time.perf_counter() - t0
+
+    def _energy_flows(self, dt):
+        """External work and damping energy over the step about to be taken: the step's
+        body load and damping force times v_half, the velocity at its middle (the leapfrog
+        kick): dW = dt sum m b . v_half, dE_d = dt D sum m s_a v_half,a^2."""
+        st = self.st
+        if not (self.body.any() or self.damp > 0.0) or st.n == 0:
+            return
+        # a held component keeps v_half = 0, so it does no work
+        m = np.where(self.active, st.mass, 0.0)
+        vh = self.v_half
+        if self.body.any():
+            self.external_work += dt * float(np.dot(m * st.loaded, vh @ self.body))
+        if self.damp > 0.0:
+            scale = np.asarray(self.cfg.damping_scale, dtype=float)[: vh.shape[1]]
+            self.damping_energy += dt * self.damp * float(np.dot(m, (vh * vh) @ scale))
 
     def _deactivate(self, maxv):
         """*CONTROL_SPH MAXV: particles faster than MAXV are deactivated (LS-DYNA): each
@@ -504,6 +526,22 @@ class Simulation:
 
     def glstat(self):
         row = monitor.glstat_row(self.t, self.cycle, self.dt, self.st, self.nnb, self.body)
+        st, cfg = self.st, self.cfg
+        row["damping_energy"] = self.damping_energy
+        row["external_work"] = self.external_work
+        # without the energy equation (no EOS needs e, no *DATABASE_GLSTAT) the internal
+        # energy of compression is not integrated: it is the EOS's own integral
+        row["compression_energy"] = 0.0 if cfg.with_energy else eos_compression_energy(
+            st.n, st.eos_row, cfg.eos_kind, cfg.eos_prm, st.rho, st.rho0, st.pcut, st.mass)
+        # LS-DYNA's energy ratio: (kinetic + internal + damping energy) over the initial
+        # kinetic and internal energy plus the external work done since
+        if self.cycle == 0 or not hasattr(self, "_e0"):
+            self._e0 = row["kinetic_energy"] + row["internal_energy"] + \
+                row["compression_energy"]
+        denom = self._e0 + self.external_work
+        num = row["kinetic_energy"] + row["internal_energy"] + row["compression_energy"] + \
+            self.damping_energy
+        row["energy_ratio"] = num / denom if denom != 0.0 else (1.0 if num == 0.0 else np.inf)
         if self.st.solid is not None:
             row["plastic_work"] = self.st.solid.plastic_work
         if self.st.structures is not None:

@@ -8,7 +8,8 @@ import numpy as np
 
 COLUMNS = ["time", "cycle", "dt", "kinetic_energy", "internal_energy", "potential_energy",
            "total_energy", "total_mass", "momentum_x", "momentum_y", "momentum_z",
-           "h_min", "h_mean", "h_max", "neighbours_min", "neighbours_mean"]
+           "h_min", "h_mean", "h_max", "neighbours_min", "neighbours_mean",
+           "damping_energy", "external_work", "compression_energy", "energy_ratio"]
 
 
 class GlstatCsv:
