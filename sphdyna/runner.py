@@ -7,6 +7,7 @@ import sys
 import time as _time
 
 from .engine.errors import RunError
+from .engine.kernels import NAMES as KERNEL_NAMES
 from .engine.loop import Simulation
 from .io.glstat import GlstatCsv, TableCsv
 from .io.histories import MATSUM, NODOUT, PROBES, matsum, probe_rows
@@ -117,7 +118,8 @@ class RunRecord:
                            h0=p.h0, cslh=p.cslh, hmin=p.hmin, hmax=p.hmax,
                            solid=p.solid) for p in cfg.parts],
             "physics": {"pass": "solid" if st.solid is not None else "fluid",
-                        "kernel": cfg.kern, "deriv": cfg.deriv,
+                        "kernel": cfg.kern, "kernel_name": KERNEL_NAMES.get(cfg.kern, "?"),
+                        "deriv": cfg.deriv,
                         "bulk_viscosity": {"Q1": cfg.beta, "Q2": cfg.alpha},
                         "artificial_stress": cfg.artificial_stress,
                         "energy_equation": cfg.with_energy, "walls": int(cfg.plane_p.shape[0]),
@@ -302,7 +304,8 @@ def run(cfg, st, out_dir, stem, log: Log, end_time=None, record=None, requests=N
                           lambda t: matsum(sim, cfg.parts)))
     for part in cfg.parts:
         log.info(f"part {part.pid} {part.title!r}: {part.count} particles, h0={part.h0:.6g}")
-    log.info(f"{cfg.dim}D, {st.n} particles, kernel {cfg.kern}, end time {cfg.endtim:g}")
+    log.info(f"{cfg.dim}D, {st.n} particles, kernel {cfg.kern} "
+             f"({KERNEL_NAMES.get(cfg.kern, '?')}), end time {cfg.endtim:g}")
     end = cfg.endtim if cfg.endtim > 0 else float("inf")
     out_dt = cfg.out_dt if cfg.out_dt > 0 else (end if end < float("inf") else 0.0)
     gl_dt = cfg.glstat_dt if cfg.glstat_dt > 0 else out_dt
@@ -342,9 +345,13 @@ def run(cfg, st, out_dir, stem, log: Log, end_time=None, record=None, requests=N
         for w in sim.starvation():
             log.warn(w)
         dmin, d0, paired, warnings = sim.pairing()
+        per_part = ""
+        if len(cfg.parts) > 1:
+            per_part = ", by part " + ", ".join(
+                f"{p.pid}: {d:.3g}" for p, d in zip(cfg.parts, sim.part_pair_distances()))
         log.info(f"state {loop['states'] - 1}: t={sim.t:.6g} cycle {sim.cycle} "
-                 f"dt={sim.dt:.3g} -> {name} (min pair distance {dmin:.3g}, initially "
-                 f"{d0:.3g}; paired {100 * paired:.1f} %)")
+                 f"dt={sim.dt:.6g} -> {name} (min pair distance {dmin:.3g}{per_part}, "
+                 f"initially {d0:.3g}; paired {100 * paired:.1f} %)")
         for w in warnings:
             log.warn(w)
 

@@ -258,3 +258,16 @@ def test_energy_ratio_counts_the_compression_of_a_barotropic_fluid(tmp_path):
     # half the work is stored, half damped out (a spring let go at rest under a weight)
     assert float(last["compression_energy"]) == pytest.approx(
         0.5 * float(last["external_work"]), rel=0.02)
+
+
+def test_log_names_the_kernel_and_each_parts_pair_distance(falling):
+    """The kernel by name, the step with six digits, and with two parts each part's
+    minimum pair distance (here the lattice spacing, 0.25, of both blocks)."""
+    log = open(falling / "block.log").read()
+    assert "kernel 0 (cubic spline)" in log
+    line = [ln for ln in log.splitlines() if "state 1:" in ln][0]
+    assert "by part 1: 0.25, 2: 0.25" in line
+    step = float(line.split(" dt=")[1].split()[0])
+    gl = {float(r["time"]): float(r["dt"]) for r in rows(falling / "block_glstat.csv")}
+    t = float(line.split(" t=")[1].split()[0])
+    assert step == pytest.approx(min(gl.items(), key=lambda kv: abs(kv[0] - t))[1], rel=1e-5)

@@ -36,6 +36,10 @@ QUINTIC = 1
 QUADRATIC = 2
 QUARTIC = 3
 
+#: the kernels by name, indexed by SPHKERN (for the log and the run record)
+NAMES = {CUBIC: "cubic spline", QUINTIC: "quintic spline", QUADRATIC: "quadratic",
+         QUARTIC: "quartic (M5) spline"}
+
 #: support radius in units of h, indexed by SPHKERN (python-side copy)
 SUPPORT = {CUBIC: 2.0, QUINTIC: 3.0, QUADRATIC: 2.0, QUARTIC: 2.5}
 SUPPORTS = np.array([2.0, 3.0, 2.0, 2.5])

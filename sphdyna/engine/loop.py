@@ -566,6 +566,14 @@ class Simulation:
                     f"*SECTION_SPH, or CSLH (now {part.cslh:g})")
         return out
 
+    def part_pair_distances(self):
+        """Each part's minimum real pair distance (inf for a part with no pair)."""
+        st = self.st
+        out = np.full(len(self.cfg.parts), np.inf)
+        if st.n:
+            np.minimum.at(out, st.part, self._nearest())
+        return out
+
     def pairing(self):
         """(minimum real pair distance, its initial value, the largest paired fraction of a
         part, one warning per part the first time more than PAIRED_FRACTION of it pairs)."""
