@@ -19,12 +19,14 @@ $(STAMP): pyproject.toml
 	$(BIN)/python -m pip install --quiet -e '.[test]'
 	touch $(STAMP)
 
-# Debian's ParaView gives the tests a real `pvpython` to open our output with.
+# Debian's ParaView gives the tests a real `pvpython` to open our output with, and Xvfb a
+# display to draw sphdyna/paraview/spheres.py's picture on.
 paraview:
-	@command -v pvpython >/dev/null 2>&1 || { \
-	  echo "installing Debian's paraview (for pvpython)"; \
-	  (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq paraview >/dev/null) \
-	  || echo "warning: could not install paraview; the ParaView test will fail"; }
+	@{ command -v pvpython >/dev/null 2>&1 && command -v xvfb-run >/dev/null 2>&1; } || { \
+	  echo "installing Debian's paraview and xvfb (for pvpython)"; \
+	  (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq paraview \
+	   xvfb xauth >/dev/null) \
+	  || echo "warning: could not install paraview; the ParaView tests will fail"; }
 
 demo: install
 	$(BIN)/sphdyna run $(DECK) --out $(OUT)
