@@ -24,10 +24,18 @@ def _total_acc(i, a, acc, body, loaded, damp, damp_scale, v):
 
 @njit(cache=True, parallel=True)
 def predict(n, dt, x, v, v_half, acc, body, loaded, damp, damp_scale, fixed, has_fixed,
-            rho, drho, e, de, with_energy, active):
+            rho, drho, e, de, with_energy, active, mass):
+    """The kick and drift; returns the step's external work of the body loads and the
+    energy the global damping takes out, each force times v_half, the velocity at the
+    step's middle: dt sum m b . v_half and dt D sum m s_a v_half,a^2 (active particles; a
+    held component has v_half = 0)."""
     dim = x.shape[1]
     hdt = 0.5 * dt
+    work = 0.0
+    damped = 0.0
     for i in prange(n):
+        wi = 0.0
+        di = 0.0
         for a in range(dim):
             ai = _total_acc(i, a, acc, body, loaded, damp, damp_scale, v)
             vh = v[i, a] + hdt * ai
@@ -37,10 +45,16 @@ def predict(n, dt, x, v, v_half, acc, body, loaded, damp, damp_scale, fixed, has
             v_half[i, a] = vh
             x[i, a] += dt * vh
             v[i, a] = vh + hdt * ai
+            if loaded[i]:
+                wi += body[a] * vh
+            di += damp_scale[a] * vh * vh
         if active[i]:
             rho[i] += dt * drho[i]
             if with_energy:
                 e[i] += dt * de[i]
+            work += mass[i] * wi
+            damped += mass[i] * di
+    return dt * work, dt * damp * damped
 
 
 @njit(cache=True, parallel=True)

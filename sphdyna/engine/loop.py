@@ -69,9 +69,10 @@ class Simulation:
         self.body = np.zeros(dim)
         self.body3 = np.zeros(3)
         # the work of the body loads on the particles and the energy *DAMPING_GLOBAL took
-        # out, each step's force times its mid-step velocity (glstat)
+        # out (integrate.predict), and the energy at the start (glstat's energy ratio)
         self.external_work = 0.0
         self.damping_energy = 0.0
+        self._e0 = None
         self.q_peak = float(kernels.Q_PEAK[cfg.kern])
         self.packed = np.empty((0, forces.NPACK))
         self._no_dp = np.zeros(1)
@@ -294,10 +295,12 @@ class Simulation:
         struct = st.structures
         if struct is not None:
             x_old = st.x.copy()
-        integrate.predict(n, dt, st.x, st.v, self.v_half, self.acc, self.body, st.loaded,
-                          self.damp, cfg.damping_scale, st.fixed, has_fixed, st.rho, self.drho,
-                          st.e, self.de, cfg.with_energy, self.active)
-        self._energy_flows(dt)
+        work, damped = integrate.predict(
+            n, dt, st.x, st.v, self.v_half, self.acc, self.body, st.loaded, self.damp,
+            cfg.damping_scale, st.fixed, has_fixed, st.rho, self.drho, st.e, self.de,
+            cfg.with_energy, self.active, st.mass)
+        self.external_work += work
+        self.damping_energy += damped
         sol = st.solid
         if sol is not None:
             solid.advance_stress(n, dt, sol.S, sol.sdot, sol.sdot_old, True, self.active,
@@ -358,22 +361,6 @@ class Simulation:
                 self._note_failures(sol)
         self._check_health()
         self.timers["update"] += time.perf_counter() - t0
-
-    def _energy_flows(self, dt):
-        """External work and damping energy over the step about to be taken: the step's
-        body load and damping force times v_half, the velocity at its middle (the leapfrog
-        kick): dW = dt sum m b . v_half, dE_d = dt D sum m s_a v_half,a^2."""
-        st = self.st
-        if not (self.body.any() or self.damp > 0.0) or st.n == 0:
-            return
-        # a held component keeps v_half = 0, so it does no work
-        m = np.where(self.active, st.mass, 0.0)
-        vh = self.v_half
-        if self.body.any():
-            self.external_work += dt * float(np.dot(m * st.loaded, vh @ self.body))
-        if self.damp > 0.0:
-            scale = np.asarray(self.cfg.damping_scale, dtype=float)[: vh.shape[1]]
-            self.damping_energy += dt * self.damp * float(np.dot(m, (vh * vh) @ scale))
 
     def _deactivate(self, maxv):
         """*CONTROL_SPH MAXV: particles faster than MAXV are deactivated (LS-DYNA): each
@@ -535,7 +522,7 @@ class Simulation:
             st.n, st.eos_row, cfg.eos_kind, cfg.eos_prm, st.rho, st.rho0, st.pcut, st.mass)
         # LS-DYNA's energy ratio: (kinetic + internal + damping energy) over the initial
         # kinetic and internal energy plus the external work done since
-        if self.cycle == 0 or not hasattr(self, "_e0"):
+        if self._e0 is None:
             self._e0 = row["kinetic_energy"] + row["internal_energy"] + \
                 row["compression_energy"]
         denom = self._e0 + self.external_work

@@ -454,6 +454,11 @@ class Body:
         self.impulse = np.zeros(3)
         self.angular_impulse = np.zeros(3)
 
+    def kinetic_energy(self):
+        """m v^2 / 2 + w . I w / 2, the inertia turned with the body."""
+        Iw = self.R @ self.inertia @ self.R.T
+        return 0.5 * self.mass * float(self.v @ self.v) + 0.5 * float(self.w @ Iw @ self.w)
+
     @property
     def fixed(self):
         return bool(self.held.all())
@@ -784,11 +789,7 @@ class Structures:
     def kinetic_energy(self):
         """The rigid parts' kinetic energy, m v^2 / 2 + w . I w / 2 (not in glstat's total,
         which is the particles')."""
-        e = 0.0
-        for b in self.bodies:
-            Iw = b.R @ b.inertia @ b.R.T
-            e += 0.5 * b.mass * float(b.v @ b.v) + 0.5 * float(b.w @ Iw @ b.w)
-        return e
+        return sum(b.kinetic_energy() for b in self.bodies)
 
     def accumulate(self, dt):
         """The contacts' impulses: each step adds its force x dt (the leapfrog applies a

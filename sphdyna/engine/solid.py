@@ -564,6 +564,10 @@ class SolidState:
     PER_PARTICLE = ("S", "back", "eps_p", "G", "tab_a", "tab_b", "kin", "src", "srp",
                     "sdot", "sdot_old", "jc_row", "temp", "dmg", "failed", "fs")
 
+    def von_mises(self, rows):
+        """The von Mises stress of these rows (module von_mises)."""
+        return von_mises(self.S[rows])
+
     def __init__(self, G, tab_a, tab_b, tab_x, tab_y, kin, src, srp, jc_row=None, jc=None,
                  temp=None, fs=None):
         """Per particle: G, its hardening table tab_x/tab_y[tab_a:tab_b] (tab_a -1:

@@ -82,9 +82,7 @@ class Histories:
                 sim.active[r].astype(np.int64)]
         if st.solid is not None:
             S = st.solid.S[r].copy()
-            # sqrt(3/2 s:s) of the deviator (Voigt order xx yy zz xy yz zx)
-            vm = np.sqrt(1.5 * (np.sum(S[:, :3] ** 2, axis=1)
-                                + 2.0 * np.sum(S[:, 3:] ** 2, axis=1)))
+            vm = st.solid.von_mises(r)
             S[:, :3] -= p[:, None]
             cols += [*S.T, vm, st.solid.eps_p[r]]
         return [[t, int(nid), *(c[k] for c in cols)] for k, nid in enumerate(self.sph)]
@@ -122,7 +120,5 @@ def matsum(sim, parts):
     rows = [[t, part.pid, ke[i], ie[i], *mom[i], mass[i]] for i, part in enumerate(parts)]
     if st.structures is not None:
         for b in st.structures.bodies:
-            Iw = b.R @ b.inertia @ b.R.T
-            e = 0.5 * b.mass * float(b.v @ b.v) + 0.5 * float(b.w @ Iw @ b.w)
-            rows.append([t, b.pid, e, 0.0, *(b.mass * b.v), b.mass])
+            rows.append([t, b.pid, b.kinetic_energy(), 0.0, *(b.mass * b.v), b.mass])
     return rows
