@@ -1,22 +1,24 @@
 # The two commands a new user types: `make demo` and `make test`.
 PYTHON ?= python3.11
-VENV   := .venv
+# the project's folder, so that `make -f PATH/Makefile runs/NAME.done` works from any folder
+ROOT   := $(patsubst %/,%,$(dir $(abspath $(lastword $(MAKEFILE_LIST)))))
+VENV   := $(ROOT)/.venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 DECK   ?= decks/dam_break_2d.k
 OUT    ?= out
 
-export NUMBA_CACHE_DIR := $(CURDIR)/.numba_cache
+export NUMBA_CACHE_DIR := $(ROOT)/.numba_cache
 
-.PHONY: install demo test test-fast bench paraview clean studies validate chart
+.PHONY: install demo test test-fast bench paraview clean studies validate chart batch
 
 install: $(STAMP)
 
-$(STAMP): pyproject.toml
+$(STAMP): $(ROOT)/pyproject.toml
 	@command -v $(PYTHON) >/dev/null 2>&1 || { echo "error: $(PYTHON) not found (set PYTHON=...)"; exit 1; }
 	test -d $(VENV) || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e '.[test]'
+	$(BIN)/python -m pip install --quiet -e '$(ROOT)[test,d3plot,sweep]'
 	touch $(STAMP)
 
 # Debian's ParaView gives the tests a real `pvpython` to open our output with, and Xvfb a
@@ -49,6 +51,32 @@ chart: install
 
 studies: install
 	$(BIN)/python -m sphdyna.studies.run
+
+# Batch runs. `make runs/NAME.done` runs decks/NAME.k (or NAME.k, any folder: `make
+# runs/work/tank.done` runs work/tank.k) into runs/NAME/ on one thread; `make -j4 batch
+# RUNS="dam_break_2d sod_2d"` runs several side by side. The marker is written only when the
+# run ends normally, so make never takes a failed run for done; a run is made again when
+# its deck or a file it includes changes (runs/NAME.d, written by `sphdyna check --deps`).
+# RUN_FLAGS goes to every run (e.g. RUN_FLAGS="--end-time 0.1 -p NX=20").
+RUNS ?=
+RUN_FLAGS ?=
+batch: $(RUNS:%=runs/%.done)
+
+define run_deck
+	@mkdir -p $(dir $@)
+	@rm -f $@
+	NUMBA_NUM_THREADS=1 $(BIN)/sphdyna run $< --out runs/$* -q $(RUN_FLAGS)
+	@$(BIN)/sphdyna check $< --deps $@ > runs/$*.d
+	@touch $@
+endef
+
+runs/%.done: decks/%.k | $(STAMP)
+	$(run_deck)
+
+runs/%.done: %.k | $(STAMP)
+	$(run_deck)
+
+-include $(wildcard runs/*.d runs/*/*.d runs/*/*/*.d)
 
 clean:
 	rm -rf $(VENV) .numba_cache out build *.egg-info

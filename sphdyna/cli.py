@@ -1,4 +1,5 @@
-"""Command line: `sphdyna run DECK --out DIR` and `sphdyna check DECK [--json]`.
+"""Command line: `sphdyna run DECK --out DIR`, `sphdyna check DECK [--json]`, `sphdyna sweep`,
+`sphdyna plot`, `sphdyna examples` and `sphdyna view`.
 
 Only wiring: deck -> model -> engine -> io. Every failure is one line on stderr and a
 non-zero exit code (2 bad input, bad options included; 3 the run failed; 130 interrupted
@@ -157,13 +158,24 @@ def main():
 @click.option("--json", "as_json", is_flag=True, help="print one JSON object")
 @click.option("-p", "params", multiple=True, metavar="NAME=VALUE",
               help="override a *PARAMETER")
+@click.option("--deps", "deps", default=None, metavar="TARGET",
+              help="print a make rule instead: TARGET depends on the deck and every file "
+                   "it includes")
 @_guard
-def check(deck, as_json, params):
+def check(deck, as_json, params, deps):
     """Read and validate DECK exactly as `run` does, print what it holds (h0 per part) and
     every keyword or field it asks for that is not modelled."""
     from .engine import setup
     from .model.summary import scene_summary
     scene = _read(deck, params, collect=True)
+    if deps is not None:
+        def esc(path):
+            return path.replace("$", "$$").replace(" ", "\\ ").replace("#", "\\#")
+        files = [esc(os.path.relpath(f)) for f in scene.sources]
+        click.echo(f"{esc(deps)}: " + " ".join(files))
+        for f in files[1:]:    # an include that is deleted later is not an error for make
+            click.echo(f"{f}:")
+        return
     summary = scene_summary(scene)
     if scene.problems:
         notes = []
@@ -199,6 +211,19 @@ def check(deck, as_json, params):
         _refuse(scene.problems)
 
 
+def _formats(ctx, param, value):
+    names = [v.strip().lower() for v in value.split(",") if v.strip()]
+    bad = [v for v in names if v not in ("vtu", "d3plot")]
+    if bad or not names:
+        raise click.BadParameter(f"{value!r}: give vtu, d3plot or vtu,d3plot")
+    if "d3plot" in names:
+        from .io import d3plot
+        if not d3plot.available():
+            raise click.BadParameter("d3plot output needs lasso-python, which is not "
+                                     "installed: " + d3plot.INSTALL)
+    return tuple(dict.fromkeys(names))
+
+
 @main.command()
 @click.argument("deck", type=click.Path(dir_okay=False))
 @click.option("--out", "out_dir", default=None, type=click.Path(file_okay=False),
@@ -219,8 +244,11 @@ def check(deck, as_json, params):
 @click.option("--restart", "restart", default=None, type=click.Path(file_okay=False),
               metavar="DIR", help="continue the run in DIR from its checkpoint "
                                   "(DIR/<stem>.restart)")
+@click.option("--format", "formats", default="vtu", callback=_formats, metavar="vtu,d3plot",
+              help="the state files: vtu (a VTU series and its PVD, for ParaView; the "
+                   "default), d3plot (LS-DYNA's, for LS-PrePost; needs lasso-python) or both")
 @_guard
-def run(deck, out_dir, params, end_time, user_h, quiet, ncpu, probes, restart):
+def run(deck, out_dir, params, end_time, user_h, quiet, ncpu, probes, restart, formats):
     """Run DECK and write a VTU time series (+ PVD), a glstat CSV, the log and a run
     record (<stem>.log, <stem>_run.json)."""
     from . import runner
@@ -261,11 +289,13 @@ def run(deck, out_dir, params, end_time, user_h, quiet, ncpu, probes, restart):
         signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
     try:
         runner.run(cfg, st, out_dir, stem, log, end_time=end_time, record=record,
-                   requests=Histories(scene, st), resume=resume)
+                   requests=Histories(scene, st), resume=resume, formats=formats)
     except BaseException as exc:
         record.finish(exc, log)
         raise
-    log.info(f"wrote {os.path.join(out_dir, stem + '.pvd')}")
+    for f, name in (("vtu", ".pvd"), ("d3plot", ".d3plot")):
+        if f in formats:
+            log.info(f"wrote {os.path.join(out_dir, stem + name)}")
     record.finish(None, log)
 
 
@@ -294,6 +324,112 @@ def _output_folder(path):
         raise InputError(f"cannot create the output folder {path!r}: {exc.strerror}") from None
     if not os.access(path, os.W_OK | os.X_OK):
         raise InputError(f"the output folder {path!r} is not writable")
+
+
+@main.command()
+@click.argument("deck", type=click.Path(dir_okay=False))
+@click.option("-p", "params", multiple=True, metavar="NAME=V1,V2,...",
+              help="the values of a *PARAMETER (repeat for more; every combination runs)")
+@click.option("--out", "out_dir", required=True, type=click.Path(file_okay=False),
+              help="the sweep's folder: one folder per run and sweep.csv")
+@click.option("--zip", "zipped", is_flag=True,
+              help="the i-th values together, not every combination")
+@click.option("--scheduler", default=None, metavar="ADDRESS",
+              help="an existing Dask scheduler (tcp://host:8786); default: a local cluster")
+@click.option("--workers", type=int, default=None, metavar="N",
+              help="local runs at a time (default: the cores / --threads)")
+@click.option("--threads", type=int, default=1, metavar="T", help="threads of each run")
+@click.option("--resume", is_flag=True, help="keep the runs that finished before")
+@click.option("--end-time", type=float, default=None, callback=_end_time,
+              help="override ENDTIM of every run")
+@click.option("--measure", default=None, metavar="NAME",
+              help="an accuracy measure taken from each run (sphdyna sweep --measure list)")
+@click.option("--plot", "plots", multiple=True, metavar="X,Y",
+              help="a chart of column Y against column X of sweep.csv (repeatable)")
+@_guard
+def sweep(deck, params, out_dir, zipped, scheduler, workers, threads, resume, end_time,
+          measure, plots):
+    """Run DECK for every combination of -p values, on Dask distributed: DIR/<run>/ per
+    run (its states, log and run record) and DIR/sweep.csv (one row per run: parameters,
+    exit status, wall time, cycles, speed, the measure, the final glstat row)."""
+    from . import sweep as sw
+    from .validation import measures
+    if measure == "list":
+        for name, doc in measures.describe():
+            click.echo(f"{name}: {doc}")
+        return
+    if measure is not None and measure not in measures.STANDALONE:
+        raise InputError(f"--measure {measure}: not a measure (sphdyna sweep --measure "
+                         "list names them)")
+    if threads < 1:
+        raise InputError(f"--threads {threads}: give 1 or more")
+    if workers is not None and workers < 1:
+        raise InputError(f"--workers {workers}: give 1 or more")
+    axes = [tuple(p.split(",")) for p in plots]
+    if any(len(a) != 2 or not all(c.strip() for c in a) for a in axes):
+        raise InputError("--plot expects X,Y: two column names of sweep.csv")
+    try:
+        plist = sw.parse_params(params)
+        for name, values in plist:   # every value must make a deck that reads
+            for v in values:
+                _read(deck, [f"{name}={v}"])
+        if not os.path.isfile(deck):
+            raise InputError(f"{deck}: no such deck")
+        _output_folder(out_dir)
+        rows, _ = sw.sweep(deck, plist, out_dir, zipped=zipped, scheduler=scheduler,
+                           workers=workers, threads=threads, resume=resume,
+                           end_time=end_time, measure=measure,
+                           echo=lambda m: click.echo(m, err=True))
+        table = os.path.join(out_dir, "sweep.csv")
+        click.echo(f"wrote {table}", err=True)
+        for x, y in axes:
+            click.echo(f"wrote {sw.plot(table, x.strip(), y.strip())}", err=True)
+    except sw.SweepError as exc:
+        raise InputError(str(exc)) from None
+    failed = [r for r in rows if r.get("exit_status") != 0]
+    if failed:
+        _fail(f"{len(failed)} of {len(rows)} runs failed: "
+              + ", ".join(f"{r['run']} (exit {r.get('exit_status')})" for r in failed),
+              EXIT_RUN)
+
+
+@main.command()
+@click.argument("table", type=click.Path(dir_okay=False, exists=True))
+@click.argument("axes", metavar="X,Y")
+@click.option("--out", "png", default=None, type=click.Path(dir_okay=False),
+              help="the picture (default: sweep_<X>_<Y>.png beside the table)")
+@_guard
+def plot(table, axes, png):
+    """Chart column Y against column X of a sweep table (DIR/sweep.csv)."""
+    from . import sweep as sw
+    parts = axes.split(",")
+    if len(parts) != 2:
+        raise InputError(f"{axes!r}: give X,Y, two column names of the table")
+    try:
+        click.echo(f"wrote {sw.plot(table, parts[0].strip(), parts[1].strip(), png)}",
+                   err=True)
+    except sw.SweepError as exc:
+        raise InputError(str(exc)) from None
+
+
+@main.command()
+@click.argument("folder", type=click.Path(file_okay=False))
+@_guard
+def examples(folder):
+    """Copy the shipped decks into FOLDER (sphdyna run FOLDER/dam_break_2d.k runs one)."""
+    import shutil
+    from importlib import resources
+    _output_folder(folder)
+    src = resources.files("sphdyna") / "decks"
+    names = sorted(p.name for p in src.iterdir() if p.name.endswith((".k", ".py")))
+    for name in names:
+        dst = os.path.join(folder, name)
+        if os.path.exists(dst):
+            raise InputError(f"{dst} exists: give an empty folder (nothing was copied)")
+    for name in names:
+        with resources.as_file(src / name) as path:
+            shutil.copyfile(path, os.path.join(folder, name))
+    click.echo(f"copied {len(names)} decks to {folder}", err=True)
 
 
 @main.command(context_settings={"ignore_unknown_options": True, "allow_extra_args": True})

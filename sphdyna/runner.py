@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import math
 import os
+import re
 import sys
 import time as _time
 
@@ -22,6 +23,14 @@ class Interrupted(KeyboardInterrupt):
         self.signal_name = signal_name
         self.pvd = pvd
         self.states = states
+
+
+STAMP = re.compile(r"^\[ *\d+\.\d\d s\] ")
+
+
+def log_lines(text):
+    """The lines of a log read off stderr, each without its elapsed-time stamp."""
+    return [STAMP.sub("", ln, count=1) for ln in text.splitlines()]
 
 
 class Log:
@@ -66,18 +75,25 @@ class Log:
             self.stream = null
             self.tty = False
 
+    def _stamp(self, line):
+        """Off a terminal (a batch job's log, a pipe) each line carries the seconds since
+        the run began, as the log file does; a terminal has the progress bar instead."""
+        if self.tty:
+            return line
+        return f"[{_time.perf_counter() - self._t0:8.2f} s] {line}"
+
     def info(self, msg):
         self._keep(msg)
         if self.quiet:
             return
         self._clear()
-        self._write(msg + "\n")
+        self._write(self._stamp(msg) + "\n")
 
     def warn(self, msg):
         self._keep(f"warning: {msg}")
         self.warnings.append(msg)
         self._clear()
-        self._write(f"warning: {msg}\n")
+        self._write(self._stamp(f"warning: {msg}") + "\n")
 
     def progress(self, t, end, cycle, dt, elapsed):
         if self.quiet or not self.tty:
@@ -236,14 +252,17 @@ class _Stop:
 
 
 def run(cfg, st, out_dir, stem, log: Log, end_time=None, record=None, requests=None,
-        resume=None):
+        resume=None, formats=("vtu",)):
     """The run; ``resume``: a checkpoint (load_restart) to continue from instead of the
-    scene's start, with its states, statistics and histories kept as they were then."""
+    scene's start, with its states, statistics and histories kept as they were then;
+    ``formats``: the state files, "vtu" (+ PVD) and/or "d3plot"."""
     if resume is not None:
         sim = resume["sim"]
         cfg, st = sim.cfg, sim.st
     if end_time is not None:
         cfg.endtim = float(end_time)
+    if record is not None:
+        record.data["end_time"] = cfg.endtim
     if cfg.endtim <= 0 and cfg.endcyc <= 0:
         raise RunError("nothing to run: ENDTIM and ENDCYC of *CONTROL_TERMINATION are both 0")
     os.makedirs(out_dir, exist_ok=True)
@@ -255,6 +274,7 @@ def run(cfg, st, out_dir, stem, log: Log, end_time=None, record=None, requests=N
 
     if resume is None:
         clear_run_files(out_dir, stem, keep=(f"{stem}.log",))
+    vtu = "vtu" in formats
     series = PvdSeries(out_dir, stem, entries=resume["entries"] if resume else None)
     glstat_path = os.path.join(out_dir, f"{stem}_glstat.csv")
     glstat = GlstatCsv(glstat_path,
@@ -302,6 +322,15 @@ def run(cfg, st, out_dir, stem, log: Log, end_time=None, record=None, requests=N
     if cfg.matsum_dt > 0:
         histories.append((table("matsum", MATSUM), cfg.matsum_dt,
                           lambda t: matsum(sim, cfg.parts)))
+    d3 = None
+    if "d3plot" in formats:
+        from .io.d3plot import D3plotSeries
+        parts = [(p.pid, p.title) for p in cfg.parts] + \
+            ([(b.pid, b.title) for b in struct.bodies] if struct is not None else [])
+        shells = (struct.X0, struct.node_ids, struct.cells, struct.cell_part) \
+            if struct is not None and struct.cells is not None else None
+        d3 = D3plotSeries(out_dir, stem, st.x0, st.nid, st.part, parts, shells=shells,
+                          states=resume.get("d3plot_states", 0) if resume else None)
     for part in cfg.parts:
         log.info(f"part {part.pid} {part.title!r}: {part.count} particles, h0={part.h0:.6g}")
     log.info(f"{cfg.dim}D, {st.n} particles, kernel {cfg.kern} "
@@ -334,11 +363,22 @@ def run(cfg, st, out_dir, stem, log: Log, end_time=None, record=None, requests=N
                     if dt_k > 0 else float("inf")
 
     def write_state():
-        if struct is not None:
-            surfaces.add(sim.t, struct.x[:, :cfg.dim] if cfg.dim == 2 else struct.x,
-                         {"velocity": struct.vel[:, :cfg.dim]}, cells=struct.cells,
-                         cell_data={"part_id": struct.cell_part})
-        name = series.add(sim.t, st.x, sim.point_data())
+        data = sim.point_data()
+        names = []
+        if vtu:
+            if struct is not None:
+                surfaces.add(sim.t, struct.x[:, :cfg.dim] if cfg.dim == 2 else struct.x,
+                             {"velocity": struct.vel[:, :cfg.dim]}, cells=struct.cells,
+                             cell_data={"part_id": struct.cell_part})
+            names.append(series.add(sim.t, st.x, data))
+        if d3 is not None:
+            row = sim.glstat()
+            names.append(d3.add(sim.t, st.x, data, matsum(sim, cfg.parts),
+                                (row["kinetic_energy"], row["internal_energy"],
+                                 row["total_energy"]),
+                                shell_x=struct.x if struct is not None else None,
+                                shell_v=struct.vel if struct is not None else None))
+        name = ", ".join(names)
         loop["states"] += 1
         if record is not None:
             record.progress(sim, loop["states"])
@@ -354,6 +394,8 @@ def run(cfg, st, out_dir, stem, log: Log, end_time=None, record=None, requests=N
                  f"initially {d0:.3g}; paired {100 * paired:.1f} %)")
         for w in warnings:
             log.warn(w)
+        if record is not None:
+            record.data["paired_percent"] = round(100 * paired, 3)
 
     def checkpoint():
         """Everything the run needs to go on, written whole (a .part file renamed)."""
@@ -362,6 +404,7 @@ def run(cfg, st, out_dir, stem, log: Log, end_time=None, record=None, requests=N
         ckpt = dict(version=RESTART_VERSION, sim=sim, loop=loop, entries=series.entries,
                     threads=numba.get_num_threads(),
                     surface_entries=surfaces.entries if struct is not None else None,
+                    d3plot_states=d3.states if d3 is not None else 0,
                     sizes={glstat.path: glstat.size(),
                            **{tab.path: tab.size() for tab, _, _ in histories}})
         path = restart_path(out_dir, stem)
@@ -418,18 +461,20 @@ def run(cfg, st, out_dir, stem, log: Log, end_time=None, record=None, requests=N
                     break
                 log.progress(sim.t, end, sim.cycle, sim.dt, _time.perf_counter() - t_wall)
     except RunError as exc:
-        raise RunError(f"{exc}; the {loop['states']} state(s) written before are listed in "
-                       f"{series.pvd_path}") from None
+        raise RunError(f"{exc}; the {loop['states']} state(s) written before are "
+                       f"{'listed in ' + series.pvd_path if vtu else 'in ' + d3.path}") \
+            from None
     except KeyboardInterrupt as exc:
-        raise Interrupted(getattr(exc, "signal_name", "SIGINT"), series.pvd_path,
-                          loop["states"]) from None
+        raise Interrupted(getattr(exc, "signal_name", "SIGINT"),
+                          series.pvd_path if vtu else d3.path, loop["states"]) from None
     finally:
         glstat.close()
         for tab, _, _ in histories:
             tab.close()
-    series.finish()
-    if struct is not None:
-        surfaces.finish()
+    if vtu:
+        series.finish()
+        if struct is not None:
+            surfaces.finish()
     now = _time.perf_counter()
     wall = now - t_wall
     speed = ""
@@ -437,6 +482,10 @@ def run(cfg, st, out_dir, stem, log: Log, end_time=None, record=None, requests=N
         rate = st.n * (sim.cycle - c_first) / max(now - t_first, 1e-9)
         speed = (f" ({rate:.3g} particle-cycles/s after the first cycle, which took "
                  f"{t_first - t_wall:.2f} s with the set-up)")
+        if record is not None:
+            record.data["particle_cycles_per_s"] = rate
+    if record is not None:
+        record.data["engine_s"] = round(wall, 3)   # the run without the deck reading
     log.info(f"done: t={sim.t:.6g}, {sim.cycle} cycles, {loop['states']} states, "
              f"{wall:.2f} s{speed}")
     return sim, series

@@ -1,5 +1,6 @@
 """What the tests share to drive the command line and read what a run wrote."""
 import os
+import re
 import subprocess
 import sys
 import xml.etree.ElementTree as ET
@@ -11,6 +12,11 @@ def sphdyna(*args, cwd=None, **kw):
     env.pop("SPHDYNA_DEBUG", None)
     return subprocess.run([sys.executable, "-m", "sphdyna", *map(str, args)], cwd=cwd,
                           capture_output=True, text=True, env=env, timeout=900, **kw)
+
+
+def log_lines(stderr):
+    """The lines of a run's log with their elapsed-time stamp ("[    1.23 s] ") taken off."""
+    return [re.sub(r"^\[ *\d+\.\d\d s\] ", "", ln) for ln in stderr.splitlines()]
 
 
 def read_pvd(path):

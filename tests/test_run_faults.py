@@ -14,7 +14,7 @@ import time
 import meshio
 import numpy as np
 import pytest
-from cli import sphdyna, read_pvd
+from cli import log_lines, read_pvd, sphdyna
 
 HERE = os.path.dirname(__file__)
 DECKS = os.path.join(HERE, "decks")
@@ -235,7 +235,7 @@ def test_output_interval_never_sets_the_step(tmp_path):
                     .replace("*DATABASE_GLSTAT\n       0.0", "*DATABASE_GLSTAT\n   1.0E-09"))
     r = sphdyna("run", deck, "--out", tmp_path / "b")
     assert base.returncode == 0 and r.returncode == 0, r.stderr
-    cyc = [ln.split(", ")[1] for ln in (base.stderr + r.stderr).splitlines()
+    cyc = [ln.split(", ")[1] for ln in log_lines(base.stderr + r.stderr)
            if ln.startswith("done:")]
     assert cyc[0] == cyc[1], cyc
     cycles = int(cyc[0].split()[0])

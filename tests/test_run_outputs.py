@@ -271,3 +271,18 @@ def test_log_names_the_kernel_and_each_parts_pair_distance(falling):
     gl = {float(r["time"]): float(r["dt"]) for r in rows(falling / "block_glstat.csv")}
     t = float(line.split(" t=")[1].split()[0])
     assert step == pytest.approx(min(gl.items(), key=lambda kv: abs(kv[0] - t))[1], rel=1e-5)
+
+
+def test_log_lines_off_a_terminal_carry_the_elapsed_time(tmp_path):
+    """stderr to a pipe: every log line starts with the seconds since the run began, in
+    order; the error line of a failed run stays as scripts match it."""
+    import re
+    r = sphdyna("run", _deck(tmp_path / "block.k"), "--out", tmp_path / "o",
+                "--end-time", "0.002")
+    assert r.returncode == 0, r.stderr
+    lines = r.stderr.splitlines()
+    stamps = [re.match(r"^\[ *(\d+\.\d\d) s\] \S", ln) for ln in lines]
+    assert lines and all(stamps), r.stderr
+    times = [float(m.group(1)) for m in stamps]
+    assert times == sorted(times) and times[-1] < 600
+    assert any(ln.split("] ", 1)[1].startswith("done: t=") for ln in lines)

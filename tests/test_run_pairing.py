@@ -10,6 +10,7 @@ import meshio
 import numpy as np
 import pytest
 
+from cli import log_lines
 from sphdyna.engine import monitor
 
 ROOT = os.path.dirname(os.path.dirname(__file__))
@@ -57,7 +58,7 @@ def run(tmp_path, *params):
     assert r.returncode == 0, r.stderr
     states = [tuple(map(float, m.groups())) for m in map(STATE.search, r.stderr.splitlines())
               if m]
-    warns = [ln for ln in r.stderr.splitlines() if ln.startswith("warning:") and "pairing" in ln]
+    warns = [ln for ln in log_lines(r.stderr) if ln.startswith("warning:") and "pairing" in ln]
     return out, states, warns
 
 

@@ -15,6 +15,7 @@ import meshio
 import numpy as np
 import pytest
 
+from cli import log_lines
 from sphdyna.studies.container import (HEIGHT_QUANTILE, Physics, expected_height,
                                        fluid_height, lattice_spacing, measure, top_height)
 
@@ -148,7 +149,7 @@ def test_small_h_ends_at_the_wrong_height_and_warns(runs):
     assert run.final.height < 0.5 * run.h_exp
     # starved from the first output after t = 0 on
     assert run.states[1].nb_mean[1] < 1.0
-    warn = [ln for ln in err.splitlines() if ln.startswith("warning:") and "starved" in ln]
+    warn = [ln for ln in log_lines(err) if ln.startswith("warning:") and "starved" in ln]
     assert warn, err
     assert "starved of neighbours" in warn[0] and "part 1" in warn[0] and "HMIN" in warn[0]
 

@@ -134,3 +134,30 @@ def test_dam_break_with_wall_particles(tmp_path):
     dx = cases.DAM_L / 10
     assert water[:, 0].min() > -0.5 * dx and water[:, 0].max() < 4 * cases.DAM_L + 0.5 * dx
     assert water[:, 1].min() > 0.0
+
+
+def test_the_chart_is_a_sweep_with_the_cases_own_measures(tmp_path):
+    """make chart's runs are sweep jobs (sphdyna.sweep.run_jobs, as `sphdyna sweep`): every
+    case x resolution x h option, and a job's measure equals the case's own function on
+    the same run (the 2D tank at NZ 10 and the Sod tube at NXL 100, run once each way)."""
+    pytest.importorskip("distributed")
+    from sphdyna import sweep
+    from sphdyna.validation import run as V
+    jobs = V.chart_jobs(str(tmp_path / "all"))
+    for case, res in (("sod", V.SOD_NX_CHART), ("dam", V.DAM_NX_CHART),
+                      ("damwall", V.DAM_NX_CHART), ("tank", V.TANK_NZ_CHART),
+                      ("tank3d", V.TANK3_NZ_CHART), ("taylor", V.TAYLOR_NR_CHART)):
+        mine = [j for j in jobs if j.tag["case"] == case]
+        assert len(mine) == len(res) * len(cases.distinct_options(case))
+        assert {j.tag["resolution"] for j in mine} == set(res)
+        assert all(j.measure for j in mine)
+    pick = [j for j in V.chart_jobs(str(tmp_path / "sw"), only=("tank", "sod"))
+            if j.tag["resolution"] in (10, 100) and j.tag["option"] == "DERIV=0"]
+    assert [j.tag["case"] for j in pick] == ["sod", "tank"]
+    rows = sweep.run_jobs(pick, workers=2, echo=lambda m: None)
+    assert all(r["exit_status"] == 0 for r in rows), rows
+    tank = cases.run_tank(str(tmp_path / "tank"), nz=10, hopt="DERIV=0")
+    sod = cases.run_sod(str(tmp_path / "sod"), nxl=100, hopt="DERIV=0")
+    assert rows[0]["l1_density"] == pytest.approx(sod.l1_rho, rel=1e-12)
+    assert rows[1]["rms_pressure"] == pytest.approx(tank.rms, rel=1e-12)
+    assert rows[1]["particles"] == tank.n

@@ -181,7 +181,9 @@ the run ends at the first cycle at or past ENDTIM. `*CONTROL_SPH` MAXV: a partic
 than MAXV is deactivated, as LS-DYNA does: it stops where it is and takes no further part
 (the `active` field of the VTU states is 0 for it); the log names the fastest of each
 cycle's deactivated particles. `*CONTROL_SPH` BOXID: a particle outside that `*DEFINE_BOX`
-is deactivated the same way (LS-DYNA's box activation).
+is deactivated the same way (LS-DYNA's box activation). The states are a VTU series by
+default; `sphdyna run --format d3plot` (or `vtu,d3plot`) writes them as LS-DYNA's d3plot
+family too (README, *What a run writes*).
 
 ## What is modelled, skipped or refused
 

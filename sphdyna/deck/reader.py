@@ -62,6 +62,7 @@ class DeckReader:
         self.artificial_stress = None   # (text, file, line) of the directive
         self.probes: list[tuple] = []   # ((x, y, z), file, line) of each probe directive
         self.files: list[str] = []
+        self.sources: list[str] = []
         self.singles: dict[str, object] = {}
         self.dicts: dict[str, dict] = {}
         self.lists: dict[str, list] = {}
@@ -108,6 +109,8 @@ class DeckReader:
             raise InputError(f"include cycle: {cycle}", file=at[0], line=at[1],
                              keyword="INCLUDE", field="filename")
         text = load_text(path, at)
+        if path not in self.sources:
+            self.sources.append(path)
         blocks, directives = split_blocks(text, path)
         for d in directives:
             self._directive(d)
@@ -566,6 +569,7 @@ class DeckReader:
             parameters={self.param_names[k]: v for k, v in self.params.items()},
             warnings=warnings, user_h=self.user_h, loc=(self.path, 1),
             artificial_stress=self._artificial_stress(), probes=list(self.probes),
+            sources=list(self.sources),
             skipped=list(self.skipped), unmodelled=list(self.unmodelled),
             unmodelled_ids=dict(self.unmodelled_ids), **kwargs,
         )

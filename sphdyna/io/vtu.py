@@ -61,7 +61,8 @@ def clear_run_files(out_dir, stem, keep=()):
     """Remove what an earlier run of ``stem`` left in ``out_dir`` (its PVD, partial PVD,
     states, glstat, time histories, log and run record), so a new run never lists or sits beside stale
     states. Nothing else in the folder is touched, nor the names in ``keep``."""
-    state = re.compile(re.escape(stem) + r"(_surfaces)?_\d{4,}\.vtu(\.part)?$")
+    state = re.compile(re.escape(stem)
+                       + r"((_surfaces)?_\d{4,}\.vtu(\.part)?|\.d3plot(\d{2,})?)$")
     own = {f"{stem}.pvd", f"{stem}.partial.pvd", f"{stem}_glstat.csv", f"{stem}.log",
            f"{stem}_run.json", f"{stem}_surfaces.pvd", f"{stem}_surfaces.partial.pvd",
            f"{stem}_rcforc.csv", f"{stem}_rbdout.csv", f"{stem}_nodout.csv",

@@ -99,6 +99,8 @@ class Scene:
     artificial_stress: float = 0.0
     # pressure probes ('$ sphdyna: probe = x, y, z' or --probe): ((x, y, z), file, line)
     probes: list = field(default_factory=list)
+    # every file the deck was read from: the deck, then its *INCLUDEs in the order read
+    sources: list = field(default_factory=list)
     # where *TITLE and friends were written, for error messages about the deck as a whole
     loc: tuple[str, int] = ("", 0)
 

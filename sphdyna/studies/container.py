@@ -149,7 +149,8 @@ class Run:
         return (self.final.height - self.h_exp) / self.h_exp
 
     def warnings(self):
-        return [ln for ln in self.stderr.splitlines() if ln.startswith("warning:")]
+        from ..runner import log_lines
+        return [ln for ln in log_lines(self.stderr) if ln.startswith("warning:")]
 
 
 def measure(name, deck, out_dir, overrides=None) -> Run:

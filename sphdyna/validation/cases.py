@@ -22,7 +22,8 @@ from . import DATA_DIR, decks, riemann
 from .decks import f10
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-DECKS = os.path.join(ROOT, "decks")
+# the shipped decks live in the package (decks/ at the top of the project links to them)
+DECKS = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "decks")
 
 # ------------------------------------------------------------------ smoothing-length options
 
@@ -100,7 +101,8 @@ def run_deck(deck, out_dir, params=None, end_time=None, timeout=900):
     proc = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=timeout)
     wall = time.perf_counter() - t0
     stem = os.path.splitext(os.path.basename(deck))[0]
-    log = proc.stderr.strip().splitlines()
+    from ..runner import log_lines
+    log = log_lines(proc.stderr.strip())
     errors = [ln for ln in log if ln.startswith(("sphdyna: error", "warning:"))]
     res = RunResult(proc.returncode == 0, wall, out_dir, stem,
                     errors[-1] if proc.returncode else "; ".join(errors))
@@ -266,6 +268,13 @@ def run_sod(out_dir, nxl=200, hopt="DERIV=0", extra=None, smoothed=None):
     # is taken at that state's own time
     if not res.run.ok or t < SOD_T:
         return res
+    sod_errors(res, t, path)
+    return res
+
+
+def sod_errors(res, t, path):
+    """The L1 errors of the state at ``path`` (time t) against the exact solution, into
+    ``res`` (a SodResult, or anything with its fields): run_sod's measure, and the sweep's."""
     pts, pd = read_state(path)
     x = pts[:, 0]
     sel = (x > SOD_WINDOW[0]) & (x < SOD_WINDOW[1])
@@ -375,8 +384,14 @@ def run_dam(out_dir, nx=40, hopt=None, end_time=0.3, dt_out=0.005, deck=DAM_DECK
     res = DamResult(run_deck(deck, out_dir, {"NX": nx}, end_time=end_time))
     if not res.run.states:
         return res
+    return dam_errors(res, res.run.states, nx)
+
+
+def dam_errors(res, states, nx):
+    """The surge front of every state (part 1, the water) and its mean error against both
+    experiments, into ``res``: run_dam's measure, and the sweep's."""
     Ts, Zs = [], []
-    for t, path in res.run.states:
+    for t, path in states:
         pts, pd = read_state(path)
         pts = pts[pd["part_id"] == 1]
         res.n = pts.shape[0]
@@ -439,7 +454,13 @@ def run_tank(out_dir, nz=20, hopt=None, dim=2):
     res = TankResult(run_deck(deck, out_dir))
     if not res.run.ok or not res.run.states:
         return res
-    pts, pd = read_state(res.run.states[-1][1])
+    return tank_errors(res, res.run.states[-1][1], info)
+
+
+def tank_errors(res, path, info):
+    """The settled tank's pressure error at the state ``path`` (tank_deck's ``info``), into
+    ``res``: run_tank's measure, and the sweep's."""
+    pts, pd = read_state(path)
     y, p = pts[:, info["up"]], pd["pressure"]
     dx = info["dx"]
     top = y > y.max() - 0.5 * dx

@@ -304,10 +304,11 @@ def plot_tank(res, path, dim=2, nz=TANK_NZ):
 # ------------------------------------------------------------------ chart sweep
 
 
-def chart_sweep(out, only=None):
-    """Every case x resolution x h option; `only` (case names) re-runs those cases and keeps
-    the other cases' rows of the chart file."""
-    rows = [r for r in (read_chart() or []) if only and r["case"] not in only]
+def chart_jobs(out, only=None):
+    """The chart's runs, each case x resolution x h option, as sweep jobs (a deck, its -p
+    values and the case's own measure)."""
+    from .. import sweep
+    jobs = []
     specs = [("sod", SOD_NX_CHART, "L1 density"), ("dam", DAM_NX_CHART, "mean rel. error vs K&O"),
              ("damwall", DAM_NX_CHART, "mean rel. error vs K&O"),
              ("tank", TANK_NZ_CHART, "RMS / (rho g H)"),
@@ -319,30 +320,62 @@ def chart_sweep(out, only=None):
         for nres in resolutions:
             for name in cases.distinct_options(case):
                 d = os.path.join(out, "chart", f"{case}_{nres}_{_tag(name)}")
+                os.makedirs(d, exist_ok=True)
+                tag = dict(case=case, resolution=int(nres), option=name, metric=metric)
                 if case == "sod":
-                    r = cases.run_sod(d, nxl=nres, hopt=name)
-                    err = r.l1_rho
+                    job = sweep.Job(cases.SOD_DECK, cases.sod_params(nres, name), d, "sod")
                 elif case in ("dam", "damwall"):
-                    r = cases.run_dam(d, nx=nres, hopt=name,
-                                      deck=cases.DAM_WALL_DECK if case == "damwall"
-                                      else cases.DAM_DECK)
-                    err = r.err_ko
+                    deck = cases.dam_deck_variant(d, name, 0.005, cases.DAM_WALL_DECK
+                                                  if case == "damwall" else cases.DAM_DECK)
+                    job = sweep.Job(deck, {"NX": nres}, d, "dam_front", end_time=0.3)
                 elif case == "taylor":
-                    t = solids_mod.run_taylor(d, nr=nres, hopt=name)
-                    r = SimpleNamespace(run=t["run"], n=t["n"])
-                    err = t["error"]
+                    deck = solids_mod.TAYLOR_DECK
+                    if nres != 8 or name is not None:
+                        deck = solids_mod.taylor_deck(os.path.join(d, "taylor_bar_3d.k"),
+                                                      nr=nres, hopt=name)
+                    job = sweep.Job(deck, {}, d, "taylor", context={"nr": int(nres)})
                 else:
-                    r = cases.run_tank(d, nz=nres, hopt=name, dim=3 if case == "tank3d" else 2)
-                    err = r.rms
-                rows.append(dict(case=case, resolution=int(nres), option=name, metric=metric,
-                                 error=err, wall_s=r.run.wall, engine_s=r.run.engine_wall,
-                                 cycles=r.run.cycles, particles=r.n, ok=int(r.run.ok),
-                                 paired=r.run.paired, pairing=int(r.run.pairing_warned)))
-                say(f"  chart {case} {nres} {name}: error {fmt(err)} in {r.run.wall:.1f} s")
+                    dim = 3 if case == "tank3d" else 2
+                    text, info = cases.tank_deck(nres, name, dim=dim)
+                    deck = os.path.join(d, f"tank_{dim}d.k")
+                    with open(deck, "w") as fh:
+                        fh.write(text)
+                    job = sweep.Job(deck, {}, d, "tank", context={"info": info})
+                job.label = f"{case} {nres} {name}"
+                job.tag = tag
+                jobs.append(job)
+    return jobs
+
+
+ERROR_COLUMN = {"sod": "l1_density", "dam": "front_error_ko", "damwall": "front_error_ko",
+                "tank": "rms_pressure", "tank3d": "rms_pressure", "taylor": "shape_error"}
+
+
+def chart_sweep(out, only=None, workers=1):
+    """Every case x resolution x h option, run as one sweep (sphdyna.sweep.run_jobs, on a
+    local Dask cluster of ``workers``; one by default, so each run's time is its own): its
+    table out/validation/chart/sweep.csv, and the chart's rows from it. `only` (case names)
+    re-runs those cases and keeps the other cases' rows of the chart file."""
+    from .. import sweep
+    rows = [r for r in (read_chart() or []) if only and r["case"] not in only]
+    jobs = chart_jobs(out, only)
+    results = sweep.run_jobs(jobs, workers=workers, threads=1, echo=lambda m: say("  " + m))
+    table = [dict(run=j.label, case=j.tag["case"], resolution=j.tag["resolution"],
+                  option=j.tag["option"], **r) for j, r in zip(jobs, results)]
+    sweep.write_table(os.path.join(out, "chart", "sweep.csv"), table,
+                      ["case", "resolution", "option"])
+    for j, r in zip(jobs, table):
+        err = r.get(ERROR_COLUMN[j.tag["case"]], math.nan)
+        rows.append(dict(**j.tag, error=float(err) if err not in (None, "") else math.nan,
+                         wall_s=r.get("process_s"), engine_s=r.get("engine_s"),
+                         cycles=r.get("cycles"), particles=r.get("particles"),
+                         ok=int(r.get("exit_status") == 0),
+                         paired=r.get("paired_percent"), pairing=r.get("pairing_warned", 0)))
     os.makedirs(IMG, exist_ok=True)
     with open(CHART_CSV, "w", newline="") as fh:
         fh.write("# sphdyna validation: speed vs accuracy sweep (python -m sphdyna.validation.run"
-                 " --chart); wall_s = run wall time incl. start-up, engine_s = engine loop\n")
+                 " --chart, from out/validation/chart/sweep.csv); wall_s = run wall time incl."
+                 " start-up, engine_s = engine loop\n")
         w = csv.DictWriter(fh, fieldnames=list(rows[0]))
         w.writeheader()
         w.writerows(rows)
@@ -690,7 +723,11 @@ def write_page(path, sod, dam, tank, tank3, stab, chart, timings, total, solids=
           + ", ".join(map(str, DAM_NX_CHART)) + "; 2D tank NZ "
           + ", ".join(map(str, TANK_NZ_CHART)) + "; 3D tank NZ "
           + ", ".join(map(str, TANK3_NZ_CHART)) + "; Taylor bar, particles across the radius "
-          + ", ".join(map(str, TAYLOR_NR_CHART)) + ") × the h options; engine loop time (one thread) against the error. Numbers: "
+          + ", ".join(map(str, TAYLOR_NR_CHART)) + ") × the h options; engine loop time (one thread) against the error. "
+          "The runs are one sweep (`sphdyna.sweep.run_jobs`, the code path of `sphdyna sweep`, "
+          "on a local Dask cluster of one worker so that each run's time is its own), each "
+          "with its case's measure (`sphdyna/validation/measures.py`); its table is "
+          "`out/validation/chart/sweep.csv` and the chart's numbers, taken from it, are in "
           "`docs/img/validation_chart.csv`.")
         a("")
         for case, label in (("sod", "Sod"), ("dam", "dam break"),

@@ -289,13 +289,19 @@ def run_taylor(out_dir, nr=8, hopt=None):
     res = dict(run=r, error=float("nan"), n=0)
     if not r.ok:
         return res
-    pts, pd = cases.read_state(r.states[-1][1])
+    return taylor_errors(res, out_dir, r.stem, r.states[-1][1], nr)
+
+
+def taylor_errors(res, out_dir, stem, path, nr):
+    """The bar's final shape at the state ``path`` against the published one, into the
+    dict ``res``: run_taylor's measure, and the sweep's."""
+    pts, pd = cases.read_state(path)
     length, face = taylor_shape(pts, nr)
     ref_l = float(np.mean([v[0] for v in TAYLOR_REF.values()]))
     ref_d = float(np.mean([v[1] for v in TAYLOR_REF.values()]))
     res["error"] = 0.5 * (abs(1e3 * length / ref_l - 1) + abs(1e3 * face / ref_d - 1))
     res["n"] = int(pts.shape[0])
-    rows = glstat(out_dir, r.stem)
+    rows = glstat(out_dir, stem)
     ke0 = float(rows[0]["kinetic_energy"])
     res.update(length=1e3 * length, face=1e3 * face, epsp=float(pd["effective_plastic_strain"].max()),
                temp=float(pd["temperature"].max()) - 273.15, drift=energy_drift(rows),

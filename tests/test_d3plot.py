@@ -1,0 +1,184 @@
+"""d3plot for LS-PrePost: the files written with --format vtu,d3plot read back with
+lasso-python's own reader, every array against the VTU state of the same cycle (d3plot holds
+single precision, so to float32 rounding), and the option's refusals."""
+import csv
+import os
+import subprocess
+import sys
+
+import meshio
+import numpy as np
+import pytest
+
+from cli import read_pvd, sphdyna
+from test_run_outputs import _deck
+
+lasso = pytest.importorskip("lasso.dyna")
+A = lasso.ArrayType
+
+F32 = dict(rtol=2e-7, atol=1e-30)
+
+
+def _close(got, want, scale=None):
+    """Equal to the float32 rounding of ``want`` (relative to the array's own scale)."""
+    want = np.asarray(want, dtype=float)
+    s = scale if scale is not None else max(float(np.abs(want).max(initial=0.0)), 1e-30)
+    np.testing.assert_allclose(np.asarray(got, dtype=float), want, rtol=0, atol=2e-7 * s)
+
+
+def _glstat(path):
+    with open(path) as fh:
+        return list(csv.DictReader(fh))
+
+
+@pytest.fixture(scope="module")
+def blocks(tmp_path_factory):
+    d = tmp_path_factory.mktemp("d3")
+    r = sphdyna("run", _deck(d / "block.k"), "--out", d / "o", "--format", "vtu,d3plot")
+    assert r.returncode == 0, r.stderr
+    return d / "o"
+
+
+def test_every_state_array_is_the_vtu_state(blocks):
+    plot = lasso.D3plot(str(blocks / "block.d3plot"))
+    states = read_pvd(blocks / "block.pvd")
+    a = plot.arrays
+    assert sorted(os.listdir(blocks)).count("block.d3plot03") == 1
+    assert len(a[A.global_timesteps]) == len(states) == 3
+    m0 = meshio.read(states[0][1])
+    n = m0.points.shape[0]
+    assert n == 64 + 128
+    np.testing.assert_array_equal(a[A.node_ids], m0.point_data["node_id"])
+    np.testing.assert_array_equal(a[A.sph_node_indexes], np.arange(n))
+    np.testing.assert_array_equal(a[A.sph_node_material_index], m0.point_data["part_id"] - 1)
+    np.testing.assert_array_equal(a[A.part_ids], [1, 2])
+    assert [t.decode().strip() for t in a[A.part_titles]] == ["water", "second block"]
+    _close(a[A.node_coordinates], m0.points)
+    gl = _glstat(blocks / "block_glstat.csv")
+    for k, (t, path) in enumerate(states):
+        m = meshio.read(path)
+        pd = m.point_data
+        assert a[A.global_timesteps][k] == pytest.approx(t, rel=1e-7)
+        _close(a[A.node_displacement][k], m.points)
+        _close(a[A.node_velocity][k], pd["velocity"])
+        _close(a[A.node_acceleration][k], pd["acceleration"])
+        _close(a[A.sph_radius][k], pd["h"])
+        _close(a[A.sph_density][k], pd["density"])
+        _close(a[A.sph_pressure][k], pd["pressure"])
+        _close(a[A.sph_internal_energy][k], pd["internal_energy"])
+        _close(a[A.sph_mass][k], pd["mass"])
+        np.testing.assert_array_equal(a[A.sph_n_neighbors][k], pd["neighbours"])
+        # a fluid's stress: -p on the diagonal, no shear, no plastic strain
+        s = a[A.sph_stress][k]
+        for c in range(3):
+            _close(s[:, c], -pd["pressure"])
+        assert not s[:, 3:].any() and not a[A.sph_effective_plastic_strain][k].any()
+        assert not a[A.sph_deletion][k].any()
+        row = next(r for r in gl if float(r["time"]) == pytest.approx(t, rel=1e-11))
+        for name, col in ((A.global_kinetic_energy, "kinetic_energy"),
+                          (A.global_internal_energy, "internal_energy"),
+                          (A.global_total_energy, "total_energy")):
+            assert a[name][k] == pytest.approx(float(row[col]), rel=1e-6, abs=1e-30)
+        # each part's mass, energies and velocity (brute-force sums of the VTU state)
+        for j, pid in enumerate((1, 2)):
+            sel = pd["part_id"] == pid
+            mass = pd["mass"][sel]
+            v = pd["velocity"][sel]
+            assert a[A.part_mass][k, j] == pytest.approx(mass.sum(), rel=1e-6)
+            assert a[A.part_kinetic_energy][k, j] == pytest.approx(
+                0.5 * (mass * (v ** 2).sum(axis=1)).sum(), rel=1e-6, abs=1e-30)
+            _close(a[A.part_velocity][k, j], (mass[:, None] * v).sum(axis=0) / mass.sum(),
+                   scale=max(np.abs(v).max(), 1e-30))
+    # the block falls: the states are not all the same
+    assert a[A.node_displacement][2][:, 2].min() < a[A.node_displacement][0][:, 2].min()
+
+
+def test_solid_stress_and_plastic_strain(tmp_path):
+    from sphdyna.validation.cases import DECKS
+    r = sphdyna("run", f"{DECKS}/taylor_bar_3d.k", "--out", tmp_path, "--end-time", "2e-5",
+                "--format", "vtu,d3plot")
+    assert r.returncode == 0, r.stderr
+    plot = lasso.D3plot(str(tmp_path / "taylor_bar_3d.d3plot"))
+    t, path = read_pvd(tmp_path / "taylor_bar_3d.pvd")[-1]
+    pd = meshio.read(path).point_data
+    s = plot.arrays[A.sph_stress][-1]
+    eps = plot.arrays[A.sph_effective_plastic_strain][-1]
+    assert plot.arrays[A.global_timesteps][-1] == pytest.approx(t, rel=1e-7)
+    assert eps.max() > 0.0
+    _close(s, pd["stress"])
+    _close(eps, pd["effective_plastic_strain"])
+
+
+def test_rigid_surfaces_are_shells(tmp_path):
+    """The bird's target plate: its faces as shells of the plate's part, its nodes where the
+    surfaces' VTU puts them."""
+    from sphdyna.validation.cases import DECKS
+    r = sphdyna("run", f"{DECKS}/bird_on_plate_3d.k", "--out", tmp_path, "--end-time",
+                "2e-5", "--format", "vtu,d3plot")
+    assert r.returncode == 0, r.stderr
+    plot = lasso.D3plot(str(tmp_path / "bird_on_plate_3d.d3plot"))
+    a = plot.arrays
+    surf = meshio.read(read_pvd(tmp_path / "bird_on_plate_3d_surfaces.pvd")[-1][1])
+    nsph = a[A.sph_node_indexes].size
+    quads = sum(c.data.shape[0] for c in surf.cells if c.type in ("quad", "triangle"))
+    assert a[A.element_shell_node_indexes].shape == (quads, 4)
+    assert a[A.element_shell_node_indexes].min() >= nsph
+    _close(a[A.node_displacement][-1][nsph:], surf.points)
+    pids = list(a[A.part_ids])
+    surf_pids = np.concatenate([surf.cell_data["part_id"][i] for i, c in enumerate(surf.cells)
+                                if c.type in ("quad", "triangle")])
+    np.testing.assert_array_equal(np.asarray(pids)[a[A.element_shell_part_indexes]],
+                                  surf_pids)
+
+
+def test_d3plot_alone_writes_no_vtu(tmp_path):
+    r = sphdyna("run", _deck(tmp_path / "block.k"), "--out", tmp_path / "o", "--format",
+                "d3plot", "--end-time", "0.002")
+    assert r.returncode == 0, r.stderr
+    names = os.listdir(tmp_path / "o")
+    assert "block.d3plot" in names and "block.d3plot01" in names
+    assert not [x for x in names if x.endswith((".vtu", ".pvd"))]
+    assert not [x for x in names if x.startswith(".")]    # no scratch folder left
+    assert len(lasso.D3plot(str(tmp_path / "o" / "block.d3plot"))
+               .arrays[A.global_timesteps]) == 2
+
+
+@pytest.mark.parametrize("fmt, message", [
+    ("vtk", "'vtk': give vtu, d3plot or vtu,d3plot"),
+    (",", "give vtu, d3plot or vtu,d3plot"),
+])
+def test_bad_formats_are_refused(tmp_path, fmt, message):
+    r = sphdyna("run", _deck(tmp_path / "block.k"), "--format", fmt)
+    assert r.returncode == 2 and message in r.stderr, r.stderr
+    assert "Traceback" not in r.stderr
+
+
+def test_without_lasso_a_one_line_message(tmp_path):
+    """lasso-python hidden from the import system: exit 2 and how to install it."""
+    code = ("import sys; sys.modules['lasso'] = None; sys.modules['lasso.dyna'] = None;"
+            "from sphdyna.cli import main; sys.argv = ['sphdyna'] + sys.argv[1:]; main()")
+    r = subprocess.run([sys.executable, "-c", code, "run", str(_deck(tmp_path / "b.k")),
+                        "--format", "vtu,d3plot"], capture_output=True, text=True)
+    assert r.returncode == 2, r.stderr
+    assert "d3plot output needs lasso-python" in r.stderr and "pip install" in r.stderr
+    assert "Traceback" not in r.stderr
+    assert not (tmp_path / "out").exists()
+
+
+def test_a_restarted_run_continues_the_family(blocks, tmp_path):
+    """Stopped at 5 ms (a checkpoint at the end) and restarted to 10 ms: the same d3plot
+    states as the uninterrupted run, bit for bit."""
+    deck = _deck(tmp_path / "block.k", extra="*DATABASE_BINARY_D3DUMP\n" + f"{0:>10}")
+    out = tmp_path / "o"
+    r = sphdyna("run", deck, "--out", out, "--format", "vtu,d3plot", "--end-time", "0.005")
+    assert r.returncode == 0, r.stderr
+    assert sorted(x for x in os.listdir(out) if ".d3plot" in x) == [
+        "block.d3plot", "block.d3plot01", "block.d3plot02"]
+    r = sphdyna("run", deck, "--restart", out, "--format", "vtu,d3plot")
+    assert r.returncode == 0, r.stderr
+    got = lasso.D3plot(str(out / "block.d3plot")).arrays
+    want = lasso.D3plot(str(blocks / "block.d3plot")).arrays
+    assert len(got[A.global_timesteps]) == 3
+    for name in (A.global_timesteps, A.node_displacement, A.node_velocity, A.sph_pressure,
+                 A.sph_radius, A.sph_density, A.part_kinetic_energy):
+        np.testing.assert_array_equal(got[name], want[name])

@@ -1,0 +1,49 @@
+"""`pip install .` gives a complete tool: the wheel built from this checkout, installed into
+a folder of its own and run from outside the project, copies its shipped decks out, runs
+one, views it and writes d3plot - with no file of the checkout on its path."""
+import os
+import subprocess
+import sys
+
+import pytest
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(HERE)
+
+
+@pytest.mark.slow
+def test_the_installed_wheel_works_outside_the_project(tmp_path):
+    wheels = tmp_path / "wheels"
+    r = subprocess.run([sys.executable, "-m", "pip", "wheel", "-q", "--no-deps", "-w",
+                        str(wheels), ROOT], capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr
+    (whl,) = wheels.iterdir()
+    target = tmp_path / "site"
+    r = subprocess.run([sys.executable, "-m", "pip", "install", "-q", "--no-deps",
+                        "--target", str(target), str(whl)], capture_output=True, text=True,
+                       timeout=600)
+    assert r.returncode == 0, r.stderr
+    work = tmp_path / "work"
+    work.mkdir()
+    # the installed copy comes first on the path; the dependencies are this interpreter's
+    env = dict(os.environ, PYTHONPATH=str(target), PYTHONSAFEPATH="1")
+
+    def sphdyna(*args):
+        return subprocess.run([sys.executable, "-m", "sphdyna", *map(str, args)], cwd=work,
+                              env=env, capture_output=True, text=True, timeout=900)
+    where = subprocess.run([sys.executable, "-c", "import sphdyna; print(sphdyna.__file__)"],
+                           cwd=work, env=env, capture_output=True, text=True)
+    assert where.stdout.strip().startswith(str(target)), where.stdout + where.stderr
+    r = sphdyna("examples", "decks")
+    assert r.returncode == 0, r.stderr
+    assert (work / "decks" / "dam_break_2d.k").exists()
+    r = sphdyna("run", "decks/dam_break_2d.k", "--out", "o", "--end-time", "0.02",
+                "--format", "vtu,d3plot", "-p", "NX=10")
+    assert r.returncode == 0, r.stderr
+    assert (work / "o" / "dam_break_2d.pvd").exists()
+    assert (work / "o" / "dam_break_2d.d3plot01").exists()
+    r = sphdyna("view", "o/dam_break_2d.pvd", "o/dam.gif", "--size", "320", "240")
+    assert r.returncode == 0, r.stderr
+    assert (work / "o" / "dam.gif").stat().st_size > 1000
+    # the ParaView macro ships with it
+    assert (target / "sphdyna" / "paraview" / "spheres.py").exists()
