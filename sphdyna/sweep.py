@@ -326,7 +326,7 @@ def plot(table, x, y, path=None):
             continue
     if not pts:
         raise SweepError(f"no run of {table} has numbers in both {x} and {y}")
-    path = path or os.path.join(os.path.dirname(os.path.abspath(table)),
+    path = path or os.path.join(os.path.dirname(table),
                                 f"sweep_{re.sub('[^A-Za-z0-9_]+', '-', x)}_"
                                 f"{re.sub('[^A-Za-z0-9_]+', '-', y)}.png")
     fig, ax = plt.subplots(figsize=(6, 4.2), dpi=110)
