@@ -11,7 +11,7 @@ from .engine.errors import RunError
 from .engine.kernels import NAMES as KERNEL_NAMES
 from .engine.loop import Simulation
 from .io.glstat import GlstatCsv, TableCsv
-from .io.histories import MATSUM, NODOUT, PROBES, matsum, probe_rows
+from .io.histories import MATSUM, NODOUT, PROBES, RWFORC, matsum, probe_rows, rwforc_rows
 from .io.vtu import PvdSeries, clear_run_files
 
 
@@ -193,7 +193,7 @@ def kernels_cached(st) -> bool:
     return bool(cache) and bool(glob.glob(os.path.join(cache, "*", name)))
 
 
-RESTART_VERSION = 1
+RESTART_VERSION = 2
 
 
 def restart_path(out_dir, stem):
@@ -278,7 +278,8 @@ def run(cfg, st, out_dir, stem, log: Log, end_time=None, record=None, requests=N
     series = PvdSeries(out_dir, stem, entries=resume["entries"] if resume else None)
     glstat_path = os.path.join(out_dir, f"{stem}_glstat.csv")
     glstat = GlstatCsv(glstat_path,
-                       extra=(("plastic_work",) if st.solid is not None else ())
+                       extra=(("plastic_work", "strain_energy") if st.solid is not None
+                              else ())
                        + (("rigid_kinetic_energy",) if st.structures is not None else ()),
                        resume_at=sizes.get(glstat_path))
     if not kernels_cached(st):
@@ -322,6 +323,13 @@ def run(cfg, st, out_dir, stem, log: Log, end_time=None, record=None, requests=N
     if cfg.matsum_dt > 0:
         histories.append((table("matsum", MATSUM), cfg.matsum_dt,
                           lambda t: matsum(sim, cfg.parts)))
+    if cfg.rwforc_dt > 0 and (cfg.wall_number > 0).any():
+        if st.solid is None:
+            histories.append((table("rwforc", RWFORC), cfg.rwforc_dt,
+                              lambda t: rwforc_rows(sim, cfg)))
+        else:
+            log.warn("*DATABASE_RWFORC: the wall forces of a scene with strength materials "
+                     "are not computed yet; no rwforc file is written")
     d3 = None
     if "d3plot" in formats:
         from .io.d3plot import D3plotSeries

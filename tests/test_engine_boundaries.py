@@ -12,9 +12,10 @@ def test_corner_ghosts_and_maps():
     member = np.full(3, 0b11, dtype=np.int64)
     pp = np.array([[0.0, 0.0], [0.0, 0.0]])
     pn = np.array([[0.0, 1.0], [1.0, 0.0]])
-    src, R, t, pos = boundaries.make_ghosts(x, member, pp, pn, 0.3)
+    src, R, t, pos, chain = boundaries.make_ghosts(x, member, pp, pn, 0.3)
     # plane 0 (floor): particles 0, 1; plane 1 (wall): particle 0 and the floor ghost of 0
     assert src.tolist() == [0, 1, 0, 0]
+    assert chain.tolist() == [1, 1, 2, 3]   # the corner's ghost: mirrored in both planes
     expect = np.array([[0.1, -0.2], [0.5, -0.1], [-0.1, 0.2], [-0.1, -0.2]])
     assert np.allclose(pos, expect)
     for g in range(4):

@@ -286,3 +286,34 @@ def test_log_lines_off_a_terminal_carry_the_elapsed_time(tmp_path):
     times = [float(m.group(1)) for m in stamps]
     assert times == sorted(times) and times[-1] < 600
     assert any(ln.split("] ", 1)[1].startswith("done: t=") for ln in lines)
+
+
+def test_rwforc_of_a_settled_tank_is_its_hydrostatic_load(tmp_path):
+    """*DATABASE_RWFORC on a still tank of three *RIGIDWALL_PLANAR walls (2D, per unit
+    thickness), settled under gravity: the floor (wall 3) carries the water's weight, the
+    total mass x g of glstat; each side (walls 1, 2) the hydrostatic thrust rho g H^2 / 2,
+    pointing out of the tank. Measured: the floor +0.02 %, the sides -0.6 % (the settled
+    column is 0.5 % shorter than H: the water's compression)."""
+    from sphdyna.validation import decks
+    text, info = decks.tank_deck(dim=2, walls="rigid", nz_per_h=20, endtim=0.6,
+                                 extra="*DATABASE_RWFORC\n" + f10(0.05))
+    deck = tmp_path / "tank.k"
+    deck.write_text(text)
+    r = sphdyna("run", deck, "--out", tmp_path / "o")
+    assert r.returncode == 0, r.stderr
+    rw = rows(tmp_path / "o" / "tank_rwforc.csv")
+    assert list(rw[0]) == ["time", "wall", "id", "normal_force", "fx", "fy", "fz"]
+    last_t = max(float(x["time"]) for x in rw)
+    assert last_t >= 0.6
+    final = {int(x["wall"]): x for x in rw if float(x["time"]) == last_t}
+    assert sorted(final) == [1, 2, 3]
+    g, rho0, H = info["g"], info["rho0"], info["H"]
+    weight = float(rows(tmp_path / "o" / "tank_glstat.csv")[-1]["total_mass"]) * g
+    floor = final[3]
+    assert float(floor["normal_force"]) == pytest.approx(weight, rel=0.005)
+    assert float(floor["fy"]) == pytest.approx(-weight, rel=0.005)   # down onto the floor
+    assert abs(float(floor["fx"])) < 1e-6 * weight
+    thrust = rho0 * g * H ** 2 / 2
+    assert float(final[1]["normal_force"]) == pytest.approx(thrust, rel=0.015)
+    assert float(final[2]["normal_force"]) == pytest.approx(thrust, rel=0.015)
+    assert float(final[1]["fx"]) < 0 < float(final[2]["fx"])

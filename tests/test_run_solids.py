@@ -552,3 +552,26 @@ def test_renormalised_gradient_is_exact_for_a_linear_field(tmp_path, form):
         assert err.max() < 1e-9
     else:
         assert err[inner].max() < 0.01 and err.max() > 0.1
+
+
+def test_energy_ratio_of_a_solid_without_the_energy_equation(tmp_path):
+    """The vibrating bar with no *DATABASE_GLSTAT card (so no EOS needs e and the energy
+    equation is off): at a quarter period the kinetic energy is in the stress field, and
+    the energy ratio still counts it - glstat's strain_energy, sum V S:S / 4G, plus the
+    EOS's compression energy."""
+    text = open(V.mode_deck(tmp_path / "mode.k")).read()
+    lines = text.splitlines()
+    i = lines.index("*DATABASE_GLSTAT")
+    deck = tmp_path / "nogl.k"
+    deck.write_text("\n".join(lines[:i] + lines[i + 2:]) + "\n")
+    r = sphdyna("run", deck, "--out", tmp_path / "o")
+    assert r.returncode == 0, r.stderr
+    rows = V.glstat(tmp_path / "o", "nogl")
+    ke = np.array([float(x["kinetic_energy"]) for x in rows])
+    se = np.array([float(x["strain_energy"]) for x in rows])
+    ce = np.array([float(x["compression_energy"]) for x in rows])
+    assert ke[-1] < 0.2 * ke[0] and se[-1] > 0.3 * ke[0]
+    assert all(float(x["internal_energy"]) == 0.0 for x in rows)    # e is not integrated
+    ratio = np.array([float(x["energy_ratio"]) for x in rows])
+    assert np.max(np.abs(ratio - 1.0)) < 2e-3, ratio
+    np.testing.assert_allclose((ke + se + ce) / (ke[0] + se[0] + ce[0]), ratio, rtol=1e-9)

@@ -463,7 +463,7 @@ DECLARATIONS: list[Keyword] = [
               cards=(card(R("dt"), I("binary"), I("lcur"), I("ioopt")),))
       for name, attr in (("DATABASE_RCFORC", "rcforc"), ("DATABASE_RBDOUT", "rbdout"),
                          ("DATABASE_NODOUT", "nodout"), ("DATABASE_SPHOUT", "sphout"),
-                         ("DATABASE_MATSUM", "matsum"))),
+                         ("DATABASE_MATSUM", "matsum"), ("DATABASE_RWFORC", "rwforc"))),
     *(Keyword(name, m.DatabaseDump, store=Store("single", attr),
               cards=(card(R("cycl"), I("lcdt"), I("beam"), I("npltc"), I("psetid")),))
       for name, attr in (("DATABASE_BINARY_D3DUMP", "d3dump"),

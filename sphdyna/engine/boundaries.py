@@ -18,7 +18,9 @@ def make_ghosts(x, member, plane_p, plane_n, reach):
     """Ghost sources and affine maps for real particles x[n, dim].
 
     member[n] holds bit k set when particle i is tracked by plane k. Returns (src int64[G],
-    R float64[G, dim, dim], t float64[G, dim], ghost positions float64[G, dim]).
+    R float64[G, dim, dim], t float64[G, dim], ghost positions float64[G, dim], chain
+    int64[G]: bit k set when plane k mirrored the ghost - one bit for a wall's ghost, two or
+    three for a corner's).
     """
     n, dim = x.shape
     # the ghosts made so far (a corner's ghost of a ghost comes from them); the real
@@ -28,6 +30,7 @@ def make_ghosts(x, member, plane_p, plane_n, reach):
     R = np.zeros((0, dim, dim))
     t = np.zeros((0, dim))
     memb = np.zeros(0, dtype=member.dtype)
+    chain = np.zeros(0, dtype=np.int64)
     for k in range(plane_p.shape[0]):
         nk = plane_n[k]
         Rk = np.eye(dim) - 2.0 * np.outer(nk, nk)
@@ -45,7 +48,10 @@ def make_ghosts(x, member, plane_p, plane_n, reach):
         pos = np.concatenate([pos, x[s0] @ Rk.T + tk, pos[s1] @ Rk.T + tk])
         t = np.concatenate([t, new_t])
         memb = np.concatenate([memb, member[s0], memb[s1]])
-    return (src, np.ascontiguousarray(R), np.ascontiguousarray(t), np.ascontiguousarray(pos))
+        chain = np.concatenate([chain, np.full(s0.size, 1 << k, dtype=np.int64),
+                                chain[s1] | (1 << k)])
+    return (src, np.ascontiguousarray(R), np.ascontiguousarray(t), np.ascontiguousarray(pos),
+            chain)
 
 
 @njit(cache=True, parallel=True)

@@ -120,10 +120,10 @@ class Simulation:
             plane_p = np.concatenate([plane_p, sp])
             plane_n = np.concatenate([plane_n, sn])
         if plane_p.shape[0]:
-            g_src, g_R, g_t, xg = boundaries.make_ghosts(st.x, member, plane_p, plane_n,
-                                                         reach + self.skin)
+            g_src, g_R, g_t, xg, g_chain = boundaries.make_ghosts(st.x, member, plane_p,
+                                                                  plane_n, reach + self.skin)
         else:
-            g_src = np.zeros(0, dtype=np.int64)
+            g_src = g_chain = np.zeros(0, dtype=np.int64)
             g_R = np.zeros((0, cfg.dim, cfg.dim))
             g_t = xg = np.zeros((0, cfg.dim))
         g = g_src.shape[0]
@@ -147,6 +147,7 @@ class Simulation:
         self.g_src = np.ascontiguousarray(rank[g_src[perm_ghost]])
         self.g_R = np.ascontiguousarray(g_R[perm_ghost])
         self.g_t = np.ascontiguousarray(g_t[perm_ghost])
+        self.g_chain = np.ascontiguousarray(g_chain[perm_ghost])
         # the real state lives in rows 0..n-1 of arrays that also hold the ghosts
         for name in ("x", "v", "rho", "h", "mass", "visc", "pid"):
             a = getattr(st, name)
@@ -520,14 +521,22 @@ class Simulation:
         # energy of compression is not integrated: it is the EOS's own integral
         row["compression_energy"] = 0.0 if cfg.with_energy else eos_compression_energy(
             st.n, st.eos_row, cfg.eos_kind, cfg.eos_prm, st.rho, st.rho0, st.pcut, st.mass)
+        # the same for solids: without the energy equation the stress work is not in e, so
+        # the deviatoric elastic energy and the plastic work are counted apart
+        sol = st.solid
+        stored = 0.0
+        if sol is not None:
+            row["strain_energy"] = solid.strain_energy(sol.S, sol.G, st.mass / st.rho)
+            if not cfg.with_energy:
+                stored = row["strain_energy"] + sol.plastic_work
         # LS-DYNA's energy ratio: (kinetic + internal + damping energy) over the initial
         # kinetic and internal energy plus the external work done since
         if self._e0 is None:
             self._e0 = row["kinetic_energy"] + row["internal_energy"] + \
-                row["compression_energy"]
+                row["compression_energy"] + stored
         denom = self._e0 + self.external_work
         num = row["kinetic_energy"] + row["internal_energy"] + row["compression_energy"] + \
-            self.damping_energy
+            self.damping_energy + stored
         row["energy_ratio"] = num / denom if denom != 0.0 else (1.0 if num == 0.0 else np.inf)
         if self.st.solid is not None:
             row["plastic_work"] = self.st.solid.plastic_work
@@ -552,6 +561,54 @@ class Simulation:
                     f"Raise HMIN (now {part.hmin:g}) and HMAX (now {part.hmax:g}) in "
                     f"*SECTION_SPH, or CSLH (now {part.cslh:g})")
         return out
+
+    def wall_forces(self):
+        """The force of the particles on each rigid wall (*DATABASE_RWFORC): [(plane index,
+        force [3])]. The pair pass itself is run over the ghost pairs of each mirroring chain
+        only (the ghosts of one wall, or of a corner), so the force is the one those ghosts
+        exert this cycle, reversed (Newton's third law). A corner's force is split along the
+        normals of its walls (the rest, tangential to all of them, shared evenly). The
+        no-penetration clamp's impulses are not in it. Strength parts: not computed."""
+        cfg, st = self.cfg, self.st
+        n, dim = st.n, cfg.dim
+        walls = np.flatnonzero(cfg.wall_number > 0)
+        total = {int(k): np.zeros(3) for k in walls}
+        if walls.size == 0 or st.solid is not None or self.g_chain.size == 0:
+            return list(total.items())
+        start, nbr = self.nl.start, self.nl.nbr
+        rows = np.repeat(np.arange(n), np.diff(start[:n + 1]))
+        nb = nbr[:start[n]]
+        chain = np.zeros(nb.shape, dtype=np.int64)
+        ghost = nb >= n
+        chain[ghost] = self.g_chain[nb[ghost] - n]
+        acc = np.zeros((n, dim))
+        scratch = [np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n, dtype=np.int64)]
+        all_active = bool(self.active_all.all())
+        wanted = sum(1 << int(k) for k in walls)
+        for mask in np.unique(chain[ghost]):
+            if not mask & wanted:
+                continue
+            sel = chain == mask
+            start_k = np.zeros(n + 1, dtype=np.int64)
+            np.cumsum(np.bincount(rows[sel], minlength=n), out=start_k[1:])
+            forces.pair_pass(n, start_k, np.ascontiguousarray(nb[sel]), self.packed, dim,
+                             self.pid_all, self.active_all, all_active, cfg.supp, cfg.kern,
+                             cfg.alpha, cfg.beta, cfg.with_av, cfg.with_visc, cfg.with_energy,
+                             cfg.cross_parts, cfg.delta, st.diffuse, st.rho0, st.c0sq,
+                             self.body3, self.q_peak, self._pair_buffer(n), acc, *scratch)
+            f = -(st.mass[:, None] * acc).sum(axis=0)
+            planes = [k for k in range(cfg.plane_n.shape[0]) if mask >> k & 1]
+            if len(planes) == 1:
+                parts = [f]
+            else:
+                N = cfg.plane_n[planes].T                  # [dim, planes]
+                coef = np.linalg.lstsq(N, f, rcond=None)[0]
+                rest = (f - N @ coef) / len(planes)
+                parts = [coef[i] * N[:, i] + rest for i in range(len(planes))]
+            for k, fk in zip(planes, parts):
+                if k in total:
+                    total[k][:dim] += fk
+        return list(total.items())
 
     def part_pair_distances(self):
         """Each part's minimum real pair distance (inf for a part with no pair)."""

@@ -106,6 +106,11 @@ class RunConfig:
     nodout_dt: float = 0.0       # *DATABASE_NODOUT, _SPHOUT, _MATSUM (0: not written)
     sphout_dt: float = 0.0
     matsum_dt: float = 0.0
+    rwforc_dt: float = 0.0       # *DATABASE_RWFORC (0: not written)
+    # each wall plane's rigid-wall number (1, 2, ... in the deck's order; 0 a symmetry
+    # plane) and its *RIGIDWALL_PLANAR_ID id
+    wall_number: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
+    wall_id: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
     dump_cycles: int = 0         # *DATABASE_BINARY_D3DUMP / _RUNRSF CYCL (0: no dumps)
 
 
@@ -251,6 +256,13 @@ def _eos_row(e, rec_kw):
         prm[0], prm[1] = e.cv0, e.cp0
         return eosmod.IDEAL_GAS, prm, e.cv0 * e.t0, e.v0
     raise _err(e, rec_kw, None, f"EOS type {type(e).__name__} is not supported by the engine")
+
+
+def _wall_numbers(kinds):
+    """1, 2, ... for the rigid walls in the deck's order (LS-DYNA's numbering), 0 for the
+    symmetry planes."""
+    rigid = np.array([k == RIGID for k in kinds], dtype=np.int64).reshape(-1)
+    return np.cumsum(rigid) * rigid
 
 
 def build(scene, user_h=None) -> tuple[RunConfig, State]:
@@ -495,6 +507,11 @@ def build(scene, user_h=None) -> tuple[RunConfig, State]:
         nodout_dt=scene.nodout.dt if scene.nodout is not None else 0.0,
         sphout_dt=scene.sphout.dt if scene.sphout is not None else 0.0,
         matsum_dt=scene.matsum.dt if scene.matsum is not None else 0.0,
+        rwforc_dt=scene.rwforc.dt if scene.rwforc is not None else 0.0,
+        # LS-DYNA numbers its rigid walls in the order of the deck (RWFORC's wall number)
+        wall_number=_wall_numbers([kind for *_, kind, _ in planes]),
+        wall_id=np.array([int(rec.id or 0) if kind == RIGID else 0
+                          for rec, _, _, _, _, kind, _ in planes], dtype=np.int64),
         # a card with CYCL 0 still asks for the dump at the end (every 10**18 cycles)
         dump_cycles=min([int(d.cycl) if d.cycl >= 1 else 10 ** 18
                          for d in (scene.d3dump, scene.runrsf) if d is not None] or [0]),

@@ -558,6 +558,14 @@ def von_mises(S):
     return np.sqrt(1.5 * q2)
 
 
+def strain_energy(S, G, vol):
+    """The deviatoric elastic energy sum_i V_i S:S / (4 G) of Voigt rows (the volumetric
+    part is the EOS's); rows with G = 0 hold none."""
+    q2 = np.sum(S[:, :3] ** 2, axis=1) + 2.0 * np.sum(S[:, 3:] ** 2, axis=1)
+    g = np.where(G > 0, G, np.inf)
+    return float(np.sum(vol * q2 / (4.0 * g)))
+
+
 class SolidState:
     """Per-particle solid arrays (rows follow the particles when the grid re-sorts)."""
 

@@ -134,6 +134,9 @@ class D3plotSeries:
         self.node_ids = np.concatenate(ids)
         self.states = int(states or 0)
         os.makedirs(self.out_dir, exist_ok=True)
+        for name in os.listdir(self.out_dir):    # the scratch of a run that was killed
+            if name.startswith(f".{stem}.d3plot."):
+                shutil.rmtree(os.path.join(self.out_dir, name), ignore_errors=True)
         if states is not None:   # a restart: the states past the checkpoint go
             for name in os.listdir(self.out_dir):
                 m = state_names(stem).match(name)

@@ -122,3 +122,18 @@ def matsum(sim, parts):
         for b in st.structures.bodies:
             rows.append([t, b.pid, b.kinetic_energy(), 0.0, *(b.mass * b.v), b.mass])
     return rows
+
+
+RWFORC = ["time", "wall", "id", "normal_force", "fx", "fy", "fz"]
+
+
+def rwforc_rows(sim, cfg):
+    """*DATABASE_RWFORC: each rigid wall's force from the particles (x, y, z) and its normal
+    force (along the wall's normal, positive pushing on the wall), by the wall's number."""
+    rows = []
+    for k, f in sim.wall_forces():
+        nrm = np.zeros(3)
+        nrm[:cfg.dim] = cfg.plane_n[k]
+        rows.append([sim.t, int(cfg.wall_number[k]), int(cfg.wall_id[k]),
+                     float(-(f @ nrm)), *map(float, f)])
+    return rows

@@ -67,6 +67,7 @@ def clear_run_files(out_dir, stem, keep=()):
            f"{stem}_run.json", f"{stem}_surfaces.pvd", f"{stem}_surfaces.partial.pvd",
            f"{stem}_rcforc.csv", f"{stem}_rbdout.csv", f"{stem}_nodout.csv",
            f"{stem}_sphout.csv", f"{stem}_matsum.csv", f"{stem}_probes.csv",
+           f"{stem}_rwforc.csv",
            f"{stem}.restart"} - set(keep)
     for name in os.listdir(out_dir):
         if name in own or state.match(name) or name in {f + ".part" for f in own}:

@@ -80,6 +80,7 @@ class Scene:
     runrsf: DatabaseDump | None = None
     rcforc: DatabaseAscii | None = None
     rbdout: DatabaseAscii | None = None
+    rwforc: DatabaseAscii | None = None
     d3plot: DatabaseBinaryD3plot | None = None
     glstat: DatabaseGlstat | None = None
     parameters: dict[str, object] = field(default_factory=dict)

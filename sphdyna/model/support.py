@@ -310,6 +310,10 @@ def unsupported(scene) -> list[InputError]:
             scene.warnings.append(str(_problem(
                 card, "dt", f"no *DATABASE_HISTORY_{name} names any {what}: this time "
                 "history has nothing to write")))
+    if scene.rwforc is not None and not scene.rigidwalls:
+        scene.warnings.append(str(_problem(
+            scene.rwforc, "dt", "the scene has no *RIGIDWALL_PLANAR: the wall forces have "
+            "nothing to write")))
     problems += _scene_rules(scene)
     return problems
 
