@@ -275,7 +275,8 @@ def run(cfg, st, out_dir, stem, log: Log, end_time=None, record=None, requests=N
     if resume is None:
         clear_run_files(out_dir, stem, keep=(f"{stem}.log",))
     vtu = "vtu" in formats
-    series = PvdSeries(out_dir, stem, entries=resume["entries"] if resume else None)
+    series = PvdSeries(out_dir, stem, entries=resume["entries"] if resume else None,
+                       titles=[(p.pid, p.title) for p in cfg.parts])
     glstat_path = os.path.join(out_dir, f"{stem}_glstat.csv")
     glstat = GlstatCsv(glstat_path,
                        extra=(("plastic_work", "strain_energy") if st.solid is not None
@@ -291,7 +292,8 @@ def run(cfg, st, out_dir, stem, log: Log, end_time=None, record=None, requests=N
     struct = st.structures
     if struct is not None:
         surfaces = PvdSeries(out_dir, f"{stem}_surfaces",
-                             entries=resume["surface_entries"] if resume else None)
+                             entries=resume["surface_entries"] if resume else None,
+                             titles=[(b.pid, b.title) for b in struct.bodies])
         rc_dt = cfg.rcforc_dt if cfg.rcforc_dt > 0 else cfg.glstat_dt
         rb_dt = cfg.rbdout_dt if cfg.rbdout_dt > 0 else cfg.glstat_dt
         rcforc = table("rcforc", ["time", "contact", "fx", "fy", "fz", "force", "impulse_x",

@@ -182,3 +182,30 @@ def test_a_restarted_run_continues_the_family(blocks, tmp_path):
     for name in (A.global_timesteps, A.node_displacement, A.node_velocity, A.sph_pressure,
                  A.sph_radius, A.sph_density, A.part_kinetic_energy):
         np.testing.assert_array_equal(got[name], want[name])
+
+
+def test_vtu_states_carry_component_names_and_part_titles(blocks):
+    """Read with VTK itself (as ParaView does): velocity's components x, y, z, the stress
+    of a solid xx ... zx, and the part titles as field data."""
+    import vtk
+    from vtk.util.numpy_support import vtk_to_numpy
+    states = read_pvd(blocks / "block.pvd")
+    rd = vtk.vtkXMLUnstructuredGridReader()
+    rd.SetFileName(states[-1][1])
+    rd.Update()
+    grid = rd.GetOutput()
+    pd = grid.GetPointData()
+    vel = pd.GetArray("velocity")
+    assert [vel.GetComponentName(i) for i in range(3)] == ["x", "y", "z"]
+    sr = pd.GetArray("strain_rate")
+    assert [sr.GetComponentName(i) for i in range(6)] == ["xx", "yy", "zz", "xy", "yz", "zx"]
+    assert pd.GetArray("h").GetComponentName(0) is None
+    fd = grid.GetFieldData()
+    names = [fd.GetArrayName(i) for i in range(fd.GetNumberOfArrays())]
+    assert names == ["part 1: water", "part 2: second block"]
+    assert [int(vtk_to_numpy(fd.GetArray(k))[0]) for k in names] == [1, 2]
+    # the data themselves are what meshio reads, and meshio reads the titles too
+    m = meshio.read(states[-1][1])
+    assert sorted(m.field_data) == names
+    np.testing.assert_array_equal(vtk_to_numpy(vel), m.point_data["velocity"])
+    assert 'compressor="vtkZLibDataCompressor"' in open(states[-1][1]).read(400)

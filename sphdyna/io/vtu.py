@@ -20,10 +20,37 @@ def _replace(tmp, path):
     os.replace(tmp, path)
 
 
-def write_vtu(path, points, point_data, cells=None, cell_data=None):
+#: ParaView's component labels (VTK's ComponentName_i) of the arrays that have them
+COMPONENTS = {name: ("x", "y", "z") for name in ("velocity", "displacement", "acceleration")}
+COMPONENTS.update({name: ("xx", "yy", "zz", "xy", "yz", "zx")
+                   for name in ("stress", "strain_rate", "stress_rate")})
+
+
+def _labelled(text, titles):
+    """The XML meshio wrote, with each known array's component names and the part titles
+    added. A title is field data named "part PID: TITLE" holding the part id (ParaView's
+    Information panel lists the names): a VTK string array would say it more directly, but
+    meshio cannot read one."""
+    def names(m):
+        comps = COMPONENTS.get(m.group(2))
+        if comps is None or f'NumberOfComponents="{len(comps)}"' not in m.group(0):
+            return m.group(0)
+        extra = "".join(f' ComponentName{i}="{c}"' for i, c in enumerate(comps))
+        return m.group(1) + extra + m.group(3)
+    text = re.sub(r'(<DataArray [^>]*Name="([^"]+)"[^>]*?)(\s*format="binary">)', names, text)
+    if titles:
+        rows = [f'<DataArray type="Int64" Name={quoteattr(f"part {int(p)}: {t}".strip())} '
+                f'NumberOfTuples="1" format="ascii">{int(p)}</DataArray>' for p, t in titles]
+        block = "<FieldData>\n" + "\n".join(rows) + "\n</FieldData>\n"
+        text = text.replace("<Piece ", block + "<Piece ", 1)
+    return text
+
+
+def write_vtu(path, points, point_data, cells=None, cell_data=None, titles=None):
     """points float[N, 2 or 3]; point_data name -> array[N] or array[N, k]; cells: None
     (one vertex per point, the particles) or rows of point indices, -1 padded (the polygons
-    of a surface: 2 a line, 3 a triangle, 4 a quad), with cell_data name -> array[C]."""
+    of a surface: 2 a line, 3 a triangle, 4 a quad), with cell_data name -> array[C];
+    titles: [(part id, title)] carried as field data."""
     n = points.shape[0]
     if points.shape[1] == 2:
         points = np.column_stack([points, np.zeros(n)])
@@ -54,6 +81,10 @@ def write_vtu(path, points, point_data, cells=None, cell_data=None):
     # zlib-compressed binary: about half the size (3,200 particles: 1.06 MB -> 0.58 MB, 2.5 ->
     # 19 ms a state)
     meshio.write(tmp, mesh, file_format="vtu", binary=True, compression="zlib")
+    with open(tmp, encoding="ascii") as fh:
+        text = _labelled(fh.read(), titles)
+    with open(tmp, "w", encoding="ascii") as fh:
+        fh.write(text)
     _replace(tmp, path)
 
 
@@ -80,9 +111,11 @@ class PvdSeries:
     only for a run that ended normally (a build tool can rely on it), and a failed or
     interrupted run leaves its readable states listed in the partial PVD."""
 
-    def __init__(self, out_dir, stem, entries=None):
+    def __init__(self, out_dir, stem, entries=None, titles=None):
         """entries: a restart's states so far (their files are kept; any state file past
-        them, written after the checkpoint, is removed)."""
+        them, written after the checkpoint, is removed); titles: [(part id, title)] that
+        every state carries."""
+        self.titles = list(titles or [])
         self.out_dir = os.fspath(out_dir)
         self.stem = stem
         self.entries: list[tuple[float, str]] = list(entries or [])
@@ -106,7 +139,8 @@ class PvdSeries:
 
     def add(self, time, points, point_data, cells=None, cell_data=None):
         name = f"{self.stem}_{len(self.entries):04d}.vtu"
-        write_vtu(os.path.join(self.out_dir, name), points, point_data, cells, cell_data)
+        write_vtu(os.path.join(self.out_dir, name), points, point_data, cells, cell_data,
+                  titles=self.titles)
         self.entries.append((float(time), name))
         self._write_pvd()
         return name
