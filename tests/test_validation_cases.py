@@ -42,6 +42,15 @@ def test_front_error_interpolates_and_limits_T():
     assert err == pytest.approx(np.mean([0.0, 0.6 / 2.4]))
 
 
+def test_state_lines_are_read_with_one_part_or_several():
+    one = ("state 2: t=0.2 cycle 203 dt=0.000978817 -> a_0002.vtu (min pair distance "
+           "0.000619, initially 0.005; paired 4.0 %)")
+    two = ("state 2: t=0.2 cycle 203 dt=0.000978817 -> a_0002.vtu (min pair distance "
+           "0.000619, by part 1: 0.00423, 2: 0.000619, initially 0.005; paired 4.0 %)")
+    for ln in (one, two):
+        assert cases.STATE_LINE.match(ln).groups() == ("0.000619", "0.005", "4.0")
+
+
 def test_variant_decks_read(tmp_path):
     from sphdyna.deck import read_deck
     for hopt in (None, "const h", "DERIV=1", "CSLH=1.5", "quintic CSLH=1.0"):

@@ -83,6 +83,12 @@ class RunResult:
     warnings: list = field(default_factory=list)   # the run's "warning:" lines
 
 
+#: a state's log line: its minimum pair distance, the first one, the paired percentage (a
+#: scene of several parts names each part's distance before "initially")
+STATE_LINE = re.compile(r"state \d+: .*min pair distance ([^,\s]+),(?: by part [^;]*?,)? "
+                        r"initially (\S+); paired ([0-9.]+) %\)")
+
+
 def run_deck(deck, out_dir, params=None, end_time=None, timeout=900):
     """Run one deck with the CLI; never raises for a failed run (ok=False, message)."""
     os.makedirs(out_dir, exist_ok=True)
@@ -115,8 +121,7 @@ def run_deck(deck, out_dir, params=None, end_time=None, timeout=900):
         m = re.match(r"done: t=\S+, (\d+) cycles", ln)
         if m:
             res.cycles = int(m.group(1))
-        m = re.match(r"state \d+: .*min pair distance (\S+), initially (\S+); "
-                     r"paired ([0-9.]+) %\)", ln)
+        m = STATE_LINE.match(ln)
         if m:
             d, d0 = float(m.group(1)), float(m.group(2))
             res.min_pair = d / d0 if d0 > 0 else math.nan
