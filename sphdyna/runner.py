@@ -195,6 +195,12 @@ def kernels_cached(st) -> bool:
 
 RESTART_VERSION = 2
 
+#: below this many particles a run takes one thread whatever it was given: the fixed cost of
+#: waking the workers for each parallel loop of a cycle (about 1 ms a cycle on 2 threads with
+#: the passive OpenMP wait policy) outweighs the halved work (python -m bench.threads;
+#: docs/performance.md)
+SERIAL_BELOW = 4000
+
 
 def restart_path(out_dir, stem):
     return os.path.join(out_dir, f"{stem}.restart")
@@ -286,6 +292,14 @@ def run(cfg, st, out_dir, stem, log: Log, end_time=None, record=None, requests=N
     if not kernels_cached(st):
         log.info("compiling kernels (the first run of this install only; later runs start "
                  "at once) ...")
+    import numba
+    if numba.get_num_threads() > 1 and st.n < SERIAL_BELOW:
+        log.info(f"{st.n} particles: one thread (below {SERIAL_BELOW:,} particles waking a "
+                 "second one for each of a cycle's parallel loops costs more than it saves; "
+                 "docs/performance.md)")
+        numba.set_num_threads(1)
+    if record is not None:
+        record.data["threads_used"] = numba.get_num_threads()
     t_wall = _time.perf_counter()
     if resume is None:
         sim = Simulation(cfg, st)

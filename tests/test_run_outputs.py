@@ -317,3 +317,20 @@ def test_rwforc_of_a_settled_tank_is_its_hydrostatic_load(tmp_path):
     assert float(final[1]["normal_force"]) == pytest.approx(thrust, rel=0.015)
     assert float(final[2]["normal_force"]) == pytest.approx(thrust, rel=0.015)
     assert float(final[1]["fx"]) < 0 < float(final[2]["fx"])
+
+
+def test_a_small_scene_runs_on_one_thread(tmp_path):
+    """Below runner.SERIAL_BELOW particles a second thread costs more than it saves: the
+    run takes one, says so, and the run record has both counts."""
+    import json
+    import numba
+    from sphdyna.runner import SERIAL_BELOW
+    if numba.config.NUMBA_NUM_THREADS < 2:
+        pytest.skip("one core here")
+    r = sphdyna("run", _deck(tmp_path / "block.k"), "--out", tmp_path / "o", "--end-time",
+                "0.002", "--ncpu", "2")
+    assert r.returncode == 0, r.stderr
+    assert 192 < SERIAL_BELOW
+    assert f"192 particles: one thread (below {SERIAL_BELOW:,} particles" in r.stderr
+    rec = json.load(open(tmp_path / "o" / "block_run.json"))
+    assert rec["threads"] == 2 and rec["threads_used"] == 1
