@@ -1,6 +1,5 @@
 """What the tests share to drive the command line and read what a run wrote."""
 import os
-import re
 import subprocess
 import sys
 import xml.etree.ElementTree as ET
@@ -14,9 +13,7 @@ def sphdyna(*args, cwd=None, **kw):
                           capture_output=True, text=True, env=env, timeout=900, **kw)
 
 
-def log_lines(stderr):
-    """The lines of a run's log with their elapsed-time stamp ("[    1.23 s] ") taken off."""
-    return [re.sub(r"^\[ *\d+\.\d\d s\] ", "", ln) for ln in stderr.splitlines()]
+from sphdyna.runner import log_lines  # noqa: F401  (the stamp taken off each line)
 
 
 def read_pvd(path):

@@ -526,6 +526,7 @@ class Simulation:
         sol = st.solid
         stored = 0.0
         if sol is not None:
+            row["plastic_work"] = sol.plastic_work
             row["strain_energy"] = solid.strain_energy(sol.S, sol.G, st.mass / st.rho)
             if not cfg.with_energy:
                 stored = row["strain_energy"] + sol.plastic_work
@@ -538,8 +539,6 @@ class Simulation:
         num = row["kinetic_energy"] + row["internal_energy"] + row["compression_energy"] + \
             self.damping_energy + stored
         row["energy_ratio"] = num / denom if denom != 0.0 else (1.0 if num == 0.0 else np.inf)
-        if self.st.solid is not None:
-            row["plastic_work"] = self.st.solid.plastic_work
         if self.st.structures is not None:
             row["rigid_kinetic_energy"] = self.st.structures.kinetic_energy()
         return row
