@@ -82,7 +82,7 @@ def swirl(st, dim, speed):
     st.v[:] = v * (speed / np.abs(v).max())
 
 
-def swirling_sim(dim, n_target, resort_every=None, warmup=3):
+def swirling_sim(dim, n_target, resort_every=None, warmup=3, fused=True):
     """The scene, set swirling, as a Simulation after `warmup` steps (compile, settle)."""
     with tempfile.TemporaryDirectory() as tmp:
         path = os.path.join(tmp, f"bench{dim}d.k")
@@ -90,7 +90,7 @@ def swirling_sim(dim, n_target, resort_every=None, warmup=3):
             f.write(scene(dim, n_target))
         cfg, st = setup.build(read_deck(path, for_run=True))
     swirl(st, dim, 0.14 * cfg.c_ref)
-    sim = Simulation(cfg, st, resort_every=resort_every)
+    sim = Simulation(cfg, st, resort_every=resort_every, fused=fused)
     for _ in range(warmup):
         sim.step(sim.stable_dt())
     return sim

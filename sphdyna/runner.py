@@ -193,7 +193,7 @@ def kernels_cached(st) -> bool:
     return bool(cache) and bool(glob.glob(os.path.join(cache, "*", name)))
 
 
-RESTART_VERSION = 2
+RESTART_VERSION = 3
 
 #: below this many particles a run takes one thread whatever it was given: the fixed cost of
 #: waking the workers for each parallel loop of a cycle (about 1 ms a cycle on 2 threads with

@@ -56,36 +56,44 @@ def make_ghosts(x, member, plane_p, plane_n, reach):
 
 @njit(cache=True, parallel=True)
 def refresh_ghosts(n, src, R, t, x, v, rho, p, c, h, mass, visc, pid, active, body, loaded):
-    """Copy each ghost's state from its source; rows n.. of the arrays are the ghosts.
+    """Copy each ghost's state from its source; rows n.. of the arrays are the ghosts."""
+    for g in prange(src.shape[0]):
+        s = src[g]
+        ghost_row(g, n, src, R, t, x, v, rho, p, c, h, mass, visc, pid, active, body, loaded,
+                  p[s], c[s])
+
+
+@njit(cache=True, inline="always")
+def ghost_row(g, n, src, R, t, x, v, rho, p, c, h, mass, visc, pid, active, body, loaded,
+              ps, cs):
+    """Ghost g (row n + g) from its source s, whose pressure and sound speed are ps, cs.
 
     A loaded source's ghost gets the hydrostatic pressure of where it sits,
     p_g = p_s + rho_s body . (x_g - x_s): a ghost below a floor stands for deeper fluid.
     Mirroring p_s alone left the bottom rows of a still tank 0.5-1.4 % of rho g H above
     hydrostatic (the floor pushed back too weakly, so the fluid had to compress more)."""
     dim = x.shape[1]
-    for g in prange(src.shape[0]):
-        s = src[g]
-        i = n + g
+    s = src[g]
+    i = n + g
+    for a in range(dim):
+        xa = t[g, a]
+        va = 0.0
+        for b in range(dim):
+            xa += R[g, a, b] * x[s, b]
+            va += R[g, a, b] * v[s, b]
+        x[i, a] = xa
+        v[i, a] = va
+    rho[i] = rho[s]
+    if loaded[s]:
         for a in range(dim):
-            xa = t[g, a]
-            va = 0.0
-            for b in range(dim):
-                xa += R[g, a, b] * x[s, b]
-                va += R[g, a, b] * v[s, b]
-            x[i, a] = xa
-            v[i, a] = va
-        rho[i] = rho[s]
-        ps = p[s]
-        if loaded[s]:
-            for a in range(dim):
-                ps += rho[s] * body[a] * (x[i, a] - x[s, a])
-        p[i] = ps
-        c[i] = c[s]
-        h[i] = h[s]
-        mass[i] = mass[s]
-        visc[i] = visc[s]
-        pid[i] = pid[s]
-        active[i] = active[s]
+            ps += rho[s] * body[a] * (x[i, a] - x[s, a])
+    p[i] = ps
+    c[i] = cs
+    h[i] = h[s]
+    mass[i] = mass[s]
+    visc[i] = visc[s]
+    pid[i] = pid[s]
+    active[i] = active[s]
 
 
 @njit(cache=True, inline="always")
@@ -109,23 +117,28 @@ def _wall_velocity(vel, i, nrm, f, dim):
                 vel[i, a] *= keep
 
 
+@njit(cache=True, inline="always")
+def plane_row(i, x, v, v_half, member, plane_p, plane_n, plane_fric):
+    """Row i put back on every plane it is behind (``enforce_planes``)."""
+    dim = x.shape[1]
+    for k in range(plane_p.shape[0]):
+        if not (member[i] >> k) & 1:
+            continue
+        d = 0.0
+        for a in range(dim):
+            d += (x[i, a] - plane_p[k, a]) * plane_n[k, a]
+        if d >= 0.0:
+            continue
+        for a in range(dim):
+            x[i, a] -= d * plane_n[k, a]
+        _wall_velocity(v, i, plane_n[k], plane_fric[k], dim)
+        _wall_velocity(v_half, i, plane_n[k], plane_fric[k], dim)
+
+
 @njit(cache=True, parallel=True)
 def enforce_planes(n, x, v, v_half, member, plane_p, plane_n, plane_fric):
     """No particle ends a step behind a plane: it is put back on the plane, and both its
     velocity and the leapfrog's half-step velocity lose their inward normal speed; FRIC
     (rigid walls) then takes tangential speed off as Coulomb friction (FRIC = 1: sticks)."""
-    dim = x.shape[1]
-    nplanes = plane_p.shape[0]
     for i in prange(n):
-        for k in range(nplanes):
-            if not (member[i] >> k) & 1:
-                continue
-            d = 0.0
-            for a in range(dim):
-                d += (x[i, a] - plane_p[k, a]) * plane_n[k, a]
-            if d >= 0.0:
-                continue
-            for a in range(dim):
-                x[i, a] -= d * plane_n[k, a]
-            _wall_velocity(v, i, plane_n[k], plane_fric[k], dim)
-            _wall_velocity(v_half, i, plane_n[k], plane_fric[k], dim)
+        plane_row(i, x, v, v_half, member, plane_p, plane_n, plane_fric)

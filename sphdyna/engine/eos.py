@@ -51,8 +51,15 @@ def pressure_sound(kind, prm, rho, rho0, e):
         gam = prm[0]
         k0 = prm[1]
         ratio = rho / rho0
-        p = k0 * (ratio ** gam - 1.0)
-        c2 = k0 * gam * ratio ** (gam - 1.0) / rho0
+        # one power serves p and c: r^gam = r^(gam-1) r. gamma = 7 (water, Monaghan 1994)
+        # takes three multiplications instead of pow, the dearest part of a fluid's EOS
+        if gam == 7.0:
+            r2 = ratio * ratio
+            rg1 = r2 * r2 * r2
+        else:
+            rg1 = ratio ** (gam - 1.0)
+        p = k0 * (rg1 * ratio - 1.0)
+        c2 = k0 * gam * rg1 / rho0
     elif kind == LINEAR_POLYNOMIAL:
         c0 = prm[0]
         c1 = prm[1]
@@ -88,14 +95,21 @@ def pressure_sound(kind, prm, rho, rho0, e):
 def update_pressure(n, eos_row, eos_kind, eos_prm, rho, rho0, e, pcut, c_floor2, p_out, c_out):
     """Pressure and sound speed of particles 0..n-1; PC cuts tension off at pcut."""
     for i in prange(n):
-        r = eos_row[i]
-        p, c2 = pressure_sound(eos_kind[r], eos_prm[r], rho[i], rho0[i], e[i])
-        if p < pcut[i]:
-            p = pcut[i]
-        if c2 < c_floor2[i]:
-            c2 = c_floor2[i]
+        p, c = particle_state(i, eos_row, eos_kind, eos_prm, rho, rho0, e, pcut, c_floor2)
         p_out[i] = p
-        c_out[i] = np.sqrt(c2)
+        c_out[i] = c
+
+
+@njit(cache=True, inline="always")
+def particle_state(i, eos_row, eos_kind, eos_prm, rho, rho0, e, pcut, c_floor2):
+    """(p, c) of particle i: its EOS, tension cut off at pcut, c^2 floored."""
+    r = eos_row[i]
+    p, c2 = pressure_sound(eos_kind[r], eos_prm[r], rho[i], rho0[i], e[i])
+    if p < pcut[i]:
+        p = pcut[i]
+    if c2 < c_floor2[i]:
+        c2 = c_floor2[i]
+    return p, np.sqrt(c2)
 
 
 # 8-point Gauss-Legendre nodes and weights on [-1, 1]

@@ -25,18 +25,23 @@ NPACK = 12
 @njit(cache=True, parallel=True)
 def pack(m, x, v, mass, rho, p, c, h, visc, out):
     """out[i] = (x, v (z = 0 in 2D), m/rho, p/rho^2, c, h, rho, visc) for rows 0..m-1."""
-    dim = x.shape[1]
     for i in prange(m):
-        for a in range(3):
-            out[i, PX + a] = x[i, a] if a < dim else 0.0
-            out[i, PV + a] = v[i, a] if a < dim else 0.0
-        r = rho[i]
-        out[i, PVOL] = mass[i] / r
-        out[i, PPR] = p[i] / (r * r)
-        out[i, PC] = c[i]
-        out[i, PH] = h[i]
-        out[i, PRHO] = r
-        out[i, PVISC] = visc[i]
+        pack_row(i, x, v, mass, rho, p, c, h, visc, out)
+
+
+@njit(cache=True, inline="always")
+def pack_row(i, x, v, mass, rho, p, c, h, visc, out):
+    dim = x.shape[1]
+    for a in range(3):
+        out[i, PX + a] = x[i, a] if a < dim else 0.0
+        out[i, PV + a] = v[i, a] if a < dim else 0.0
+    r = rho[i]
+    out[i, PVOL] = mass[i] / r
+    out[i, PPR] = p[i] / (r * r)
+    out[i, PC] = c[i]
+    out[i, PH] = h[i]
+    out[i, PRHO] = r
+    out[i, PVISC] = visc[i]
 
 
 # Per-row sums the pair pass accumulates: acceleration (3), the continuity sum, the density

@@ -617,27 +617,40 @@ def _top2_excess(x, x0, h, h0, half_s, nchunk):
         a = -np.inf
         b = -np.inf
         for i in range(ch * n // nchunk, (ch + 1) * n // nchunk):
-            d2 = 0.0
-            for k in range(dim):
-                dx = x[i, k] - x0[i, k]
-                d2 += dx * dx
-            e = np.sqrt(d2) + half_s * (h[i] - h0[i])
-            if e > a:
-                b = a
-                a = e
-            elif e > b:
-                b = e
+            a, b = top2(a, b, excess(i, x, x0, h, h0, half_s))
         t1[ch] = a
         t2[ch] = b
+    return merge_top2(t1, t2)
+
+
+@nb.njit(cache=True, inline="always")
+def excess(i, x, x0, h, h0, half_s):
+    """e_i = |x_i - x_i^0| + support (h_i - h_i^0) / 2 (module doc)."""
+    d2 = 0.0
+    for k in range(x.shape[1]):
+        dx = x[i, k] - x0[i, k]
+        d2 += dx * dx
+    return np.sqrt(d2) + half_s * (h[i] - h0[i])
+
+
+@nb.njit(cache=True, inline="always")
+def top2(a, b, e):
+    """The two largest of a >= b and e."""
+    if e > a:
+        return e, a
+    if e > b:
+        return a, e
+    return a, b
+
+
+@nb.njit(cache=True)
+def merge_top2(t1, t2):
+    """Sum of the two largest over the chunks' pairs of largest values."""
     a = -np.inf
     b = -np.inf
-    for ch in range(nchunk):
-        for e in (t1[ch], t2[ch]):
-            if e > a:
-                b = a
-                a = e
-            elif e > b:
-                b = e
+    for ch in range(t1.shape[0]):
+        a, b = top2(a, b, t1[ch])
+        a, b = top2(a, b, t2[ch])
     return a + b
 
 

@@ -12,7 +12,7 @@ import time
 
 import numpy as np
 
-from . import boundaries, forces, grid, integrate, kernels, monitor, smoothing, solid
+from . import boundaries, cycle, forces, grid, integrate, kernels, monitor, smoothing, solid
 from .eos import compression_energy as eos_compression_energy
 from .eos import update_pressure
 from .errors import RunError
@@ -31,8 +31,15 @@ CFL_SPH = 0.3
 
 
 class Simulation:
-    def __init__(self, cfg, st, skin=None, resort_every=None):
+    def __init__(self, cfg, st, skin=None, resort_every=None, fused=None):
         self.cfg = cfg
+        # fused: the cycle's sweeps as cycle.py's three parallel regions; False runs each
+        # term as its own kernel (the same bits; tests and benchmarks compare the two).
+        # None: fused on more than one thread, where each region saved is a wake-up of the
+        # workers; on one thread the separate kernels are 2 % faster (their loops vectorise
+        # better; docs/performance.md)
+        self.fused = fused
+        self._signal = (-1, np.inf)
         self.st = st
         self.t = 0.0
         self.cycle = 0
@@ -88,6 +95,9 @@ class Simulation:
         self._rates()
         self._nearest_at = (-1, None)
         self.pair0 = float(self._nearest().min()) if n else np.inf
+
+    def _fuse(self):
+        return self.fused if self.fused is not None else numba.get_num_threads() > 1
 
     def __setstate__(self, state):
         """A checkpoint read back: pickling copies each array, so the real rows are made
@@ -212,17 +222,25 @@ class Simulation:
         cfg, st = self.cfg, self.st
         n = st.n
         t0 = time.perf_counter()
-        update_pressure(n, st.eos_row, cfg.eos_kind, cfg.eos_prm, st.rho, st.rho0, st.e,
-                        st.pcut, st.cfloor2, self.p_all, self.c_all)
         sol = st.solid
-        if sol is not None:
-            solid.solid_sound_speed(n, sol.G, st.rho, self.c_all)
-        self._refresh_ghosts()
         m = self.x_all.shape[0]
         if self.packed.shape[0] != m:
             self.packed = np.empty((m, forces.NPACK))
-        forces.pack(m, self.x_all, self.v_all, self.mass_all, self.rho_all, self.p_all,
-                    self.c_all, self.h_all, self.visc_all, self.packed)
+        struct = st.structures
+        if self._fuse() and sol is None and not (struct is not None and struct.moving_ghosts):
+            cycle.prepare(n, m, st.eos_row, cfg.eos_kind, cfg.eos_prm, st.rho0, st.e, st.pcut,
+                          st.cfloor2, self.g_src, self.g_R, self.g_t, self.x_all, self.v_all,
+                          self.rho_all, self.p_all, self.c_all, self.h_all, self.mass_all,
+                          self.visc_all, self.pid_all, self.active_all, self.body, st.loaded,
+                          self.packed, cycle.chunks(m, numba.get_num_threads()))
+        else:
+            update_pressure(n, st.eos_row, cfg.eos_kind, cfg.eos_prm, st.rho, st.rho0, st.e,
+                            st.pcut, st.cfloor2, self.p_all, self.c_all)
+            if sol is not None:
+                solid.solid_sound_speed(n, sol.G, st.rho, self.c_all)
+            self._refresh_ghosts()
+            forces.pack(m, self.x_all, self.v_all, self.mass_all, self.rho_all, self.p_all,
+                        self.c_all, self.h_all, self.visc_all, self.packed)
         all_active = bool(self.active_all.all())
         if sol is None:
             forces.pair_pass(n, self.nl.start, self.nl.nbr, self.packed, cfg.dim, self.pid_all,
@@ -275,7 +293,17 @@ class Simulation:
         cfg, st = self.cfg, self.st
         n = st.n
         tss = self.tssfac()
-        dt = tss * CFL_SPH * integrate.signal_dt(n, st.h, self.c_all[:n], st.v)
+        at, bound = self._signal
+        if not self._fuse():
+            bound = integrate.signal_dt(n, st.h, self.c_all[:n], st.v)
+        elif at != self.cycle:
+            # not the bound the cycle's last sweep took (cycle.finish): before the first
+            # cycle, or after particles were stopped
+            v2 = (st.v * st.v).sum(axis=1)
+            sig = self.c_all[:n] + np.sqrt(v2)
+            ok = sig > 0.0
+            bound = float((st.h[ok] / sig[ok]).min()) if ok.any() else np.inf
+        dt = tss * CFL_SPH * bound
         if cfg.with_visc:
             nu = st.visc / st.rho
             numax = float(nu.max())
@@ -294,12 +322,34 @@ class Simulation:
         t0 = time.perf_counter()
         has_fixed = self.has_fixed
         struct = st.structures
+        fused = self._fuse()
         if struct is not None:
             x_old = st.x.copy()
-        work, damped = integrate.predict(
-            n, dt, st.x, st.v, self.v_half, self.acc, self.body, st.loaded, self.damp,
-            cfg.damping_scale, st.fixed, has_fixed, st.rho, self.drho, st.e, self.de,
-            cfg.with_energy, self.active, st.mass)
+            hmax_old = float(st.h.max()) if n else 0.0
+        user = cfg.user_parts[st.part] if cfg.user_h is not None else None
+        hmask = self.active if user is None else self.active & ~user
+        # the margin is known at the end of the sweep only when nothing moves a particle
+        # or changes an h after it (the structures' guard, a user's h function)
+        margin_rows = self.x_all.shape[0] if struct is None and user is None else 0
+        if fused:
+            work, damped, margin = cycle.advance(
+                n, margin_rows, dt, self.x_all, st.v, self.v_half, self.acc, self.body,
+                st.loaded, self.damp, cfg.damping_scale, st.fixed, has_fixed, st.rho,
+                self.drho, st.e, self.de, cfg.with_energy, self.active, st.mass, st.member,
+                cfg.plane_p, cfg.plane_n, cfg.plane_fric, self.h_all, self.divv, cfg.deriv,
+                st.hmin, st.hmax, hmask, self.nl.x0, self.nl.h0, 0.5 * self.nl.support,
+                cycle.chunks(max(n, margin_rows), numba.get_num_threads()))
+        else:
+            work, damped = integrate.predict(
+                n, dt, st.x, st.v, self.v_half, self.acc, self.body, st.loaded, self.damp,
+                cfg.damping_scale, st.fixed, has_fixed, st.rho, self.drho, st.e, self.de,
+                cfg.with_energy, self.active, st.mass)
+            if cfg.plane_p.shape[0]:
+                boundaries.enforce_planes(n, st.x, st.v, self.v_half, st.member, cfg.plane_p,
+                                          cfg.plane_n, cfg.plane_fric)
+            smoothing.update_h(st.h, self.divv, dt, cfg.dim, cfg.deriv, st.hmin, st.hmax,
+                               hmask)
+            margin = grid.used_margin(self.nl, self.x_all, self.h_all) if margin_rows else 0.0
         self.external_work += work
         self.damping_energy += damped
         sol = st.solid
@@ -307,22 +357,12 @@ class Simulation:
             solid.advance_stress(n, dt, sol.S, sol.sdot, sol.sdot_old, True, self.active,
                                  sol.G)
             sol.sdot, sol.sdot_old = sol.sdot_old, sol.sdot
-        if cfg.plane_p.shape[0]:
-            boundaries.enforce_planes(n, st.x, st.v, self.v_half, st.member, cfg.plane_p,
-                                      cfg.plane_n, cfg.plane_fric)
         if struct is not None:
             struct.advance(self.t, dt, self.body3)
-            struct.guard(self.t, st.x, x_old, st.v, self.v_half, st.mass,
-                         float(st.h.max()) if n else 0.0)
-        if cfg.user_h is not None:
-            user = cfg.user_parts[st.part]
-            smoothing.update_h(st.h, self.divv, dt, cfg.dim, cfg.deriv, st.hmin, st.hmax,
-                               self.active & ~user)
+            struct.guard(self.t, st.x, x_old, st.v, self.v_half, st.mass, hmax_old)
+        if user is not None:
             smoothing.apply_user_h(cfg.user_h, self.t, dt, st.h, self.divv, st.rho, st.mass,
                                    st.x, st.v, st.h0, st.hmin, st.hmax, self.active & user)
-        else:
-            smoothing.update_h(st.h, self.divv, dt, cfg.dim, cfg.deriv, st.hmin, st.hmax,
-                               self.active)
         self.t += dt
         self.cycle += 1
         self.dt = dt
@@ -332,17 +372,26 @@ class Simulation:
         self.drho, self.drho_old = self.drho_old, self.drho
         self.de, self.de_old = self.de_old, self.de
         self.timers["update"] += time.perf_counter() - t0
-        if ((self.resort_every and self.since_sort >= self.resort_every)
-                or grid.needs_rebuild(self.nl, self.x_all, self.h_all)):
+        if not margin_rows:
+            margin = grid.used_margin(self.nl, self.x_all, self.h_all)
+        if (self.resort_every and self.since_sort >= self.resort_every) or margin > self.nl.skin:
             self._rebuild()
         self._rates()
         if st.structures is not None:
             st.structures.accumulate(dt)
         t0 = time.perf_counter()
-        integrate.correct(n, dt, st.v, self.v_half, self.acc, self.body, st.loaded, self.damp,
-                          cfg.damping_scale, st.fixed, has_fixed, st.rho, self.drho,
-                          self.drho_old, st.e, self.de, self.de_old, cfg.with_energy,
-                          self.active)
+        if fused:
+            ok, vmax2, rmin, bound = cycle.finish(
+                n, dt, st.x, st.v, self.v_half, self.acc, self.body, st.loaded, self.damp,
+                cfg.damping_scale, st.fixed, has_fixed, st.rho, self.drho, self.drho_old,
+                st.e, self.de, self.de_old, cfg.with_energy, self.active, st.h, self.c_all,
+                cycle.chunks(n, numba.get_num_threads()))
+            self._signal = (self.cycle, bound)
+        else:
+            integrate.correct(n, dt, st.v, self.v_half, self.acc, self.body, st.loaded,
+                              self.damp, cfg.damping_scale, st.fixed, has_fixed, st.rho,
+                              self.drho, self.drho_old, st.e, self.de, self.de_old,
+                              cfg.with_energy, self.active)
         if sol is not None:
             solid.advance_stress(n, dt, sol.S, sol.sdot, sol.sdot_old, False, self.active,
                                  sol.G)
@@ -360,7 +409,8 @@ class Simulation:
                 sol.plastic_work += float(np.dot(sol.dwp, st.mass / st.rho))
             if sol.with_fs or sol.with_jc:
                 self._note_failures(sol)
-        self._check_health()
+        # the health check reads x, v and rho, which the solid updates above leave alone
+        self._check_health((ok, vmax2, rmin) if fused else None)
         self.timers["update"] += time.perf_counter() - t0
 
     def _deactivate(self, maxv):
@@ -397,6 +447,7 @@ class Simulation:
 
     def _stop(self, rows):
         st = self.st
+        self._signal = (-1, np.inf)   # the CFL bound of the cycle saw these speeds
         self.dead[rows] = True
         self.active[rows] = False
         st.v[rows] = 0.0
@@ -432,9 +483,11 @@ class Simulation:
             causes.append("*MAT_JOHNSON_COOK damage or spall")
         return " or ".join(causes)
 
-    def _check_health(self):
+    def _check_health(self, state=None):
+        """state: (all finite, max |v|^2, min rho) when the cycle's last sweep found them."""
         st, cfg = self.st, self.cfg
-        ok, vmax2, rmin = integrate.health(st.n, st.x, st.v, st.rho)
+        ok, vmax2, rmin = state if state is not None else integrate.health(st.n, st.x, st.v,
+                                                                            st.rho)
         if ok and cfg.maxv < 1e15 and vmax2 > cfg.maxv * cfg.maxv:
             self._deactivate(cfg.maxv)
             ok, vmax2, rmin = integrate.health(st.n, st.x, st.v, st.rho)

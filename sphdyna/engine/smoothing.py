@@ -157,19 +157,23 @@ def update_h(h, divv, dt, dim, deriv, hmin_abs, hmax_abs, active):
     Particles with ``active[i]`` False keep their h (no clamp either).
     """
     n = h.shape[0]
-    inv_d = 1.0 / dim
     for i in nb.prange(n):
-        if not active[i]:
-            continue
-        g = divv[i]
-        if deriv == DERIV_CBRT:
-            g = np.cbrt(g)
-        hn = h[i] * np.exp(g * dt * inv_d)
-        if hn < hmin_abs[i]:
-            hn = hmin_abs[i]
-        if hn > hmax_abs[i]:
-            hn = hmax_abs[i]
-        h[i] = hn
+        if active[i]:
+            h_row(i, h, divv, dt, dim, deriv, hmin_abs, hmax_abs)
+
+
+@nb.njit(cache=True, inline="always")
+def h_row(i, h, divv, dt, dim, deriv, hmin_abs, hmax_abs):
+    """h_i over one step (``update_h``)."""
+    g = divv[i]
+    if deriv == DERIV_CBRT:
+        g = np.cbrt(g)
+    hn = h[i] * np.exp(g * dt * (1.0 / dim))
+    if hn < hmin_abs[i]:
+        hn = hmin_abs[i]
+    if hn > hmax_abs[i]:
+        hn = hmax_abs[i]
+    h[i] = hn
 
 
 @nb.njit(cache=True, parallel=True)
