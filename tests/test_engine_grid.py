@@ -318,3 +318,16 @@ def test_nearest_interleaved_parts_and_edge_cases():
     assert (grid.nearest_same_part(same, np.zeros(25, int)) == 0).all()
     assert grid.nearest_same_part(np.zeros((0, 3)), np.zeros(0, int)).shape == (0,)
     assert np.isinf(grid.nearest_same_part(np.zeros((1, 2)), np.zeros(1, int))).all()
+
+
+def test_stable_sort_is_numpys_stable_argsort():
+    """The merge sort that orders a crowded cell by x (grid._stable_sort) against numpy's
+    stable argsort: same order, ties kept in their first order."""
+    rng = np.random.default_rng(7)
+    for n in (0, 1, 2, 3, 5, 31, 33, 64, 100, 1000, 4097):
+        keys = rng.integers(0, 25, n).astype(np.float64)
+        vals = rng.permutation(n).astype(np.int64)
+        ref = np.argsort(keys, kind="stable")
+        k, v = keys.copy(), vals.copy()
+        grid._stable_sort(k, v)
+        assert np.array_equal(v, vals[ref]) and np.array_equal(k, keys[ref]), n

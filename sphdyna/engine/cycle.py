@@ -26,7 +26,7 @@ import numpy as np
 from numba import njit, prange
 
 from .boundaries import ghost_row, plane_row
-from .eos import particle_state
+from .eos import particle_state, particle_state_call
 from .forces import pack_row
 from .grid import excess, merge_top2, top2
 from .integrate import correct_row, predict_row, row_health, row_signal
@@ -99,8 +99,8 @@ def prepare(n, m, eos_row, eos_kind, eos_prm, rho0, e, pcut, c_floor2, src, R, t
             c[i] = ci
         for i in range(max(lo, n), hi):
             s = src[i - n]
-            ps, cs = particle_state(s, eos_row, eos_kind, eos_prm, rho, rho0, e, pcut,
-                                    c_floor2)
+            ps, cs = particle_state_call(s, eos_row, eos_kind, eos_prm, rho, rho0, e, pcut,
+                                         c_floor2)
             ghost_row(i - n, n, src, R, t, x, v, rho, p, c, h, mass, visc, pid, active, body,
                       loaded, ps, cs)
         for i in range(lo, hi):

@@ -112,6 +112,11 @@ def particle_state(i, eos_row, eos_kind, eos_prm, rho, rho0, e, pcut, c_floor2):
     return p, np.sqrt(c2)
 
 
+#: the same, called rather than inlined: for the few rows (ghosts) where a second inlined
+#: copy of every EOS would only lengthen the compile
+particle_state_call = njit(cache=True)(particle_state.py_func)
+
+
 # 8-point Gauss-Legendre nodes and weights on [-1, 1]
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(8)
 

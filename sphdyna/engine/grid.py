@@ -274,13 +274,50 @@ def _sort_cells_by_x(order, cell_start, x):
                     q -= 1
                 order[q + 1] = o
         else:
-            seg = order[a:b].copy()
-            keys = np.empty(b - a)
-            for p in range(b - a):
+            k = b - a
+            keys = np.empty(k)
+            seg = np.empty(k, np.int64)
+            for p in range(k):
+                seg[p] = order[a + p]
                 keys[p] = x[seg[p], 0]
-            idx = np.argsort(keys, kind="mergesort")
-            for p in range(b - a):
-                order[a + p] = seg[idx[p]]
+            _stable_sort(keys, seg)
+            for p in range(k):
+                order[a + p] = seg[p]
+
+
+@nb.njit(cache=True)
+def _stable_sort(keys, vals):
+    """keys ascending, vals carried along, equal keys in their first order: a bottom-up
+    merge sort. numba's np.argsort(kind="mergesort") does the same but took 3.5 s of the
+    first run's compiling."""
+    n = keys.shape[0]
+    sk = keys
+    sv = vals
+    dk = np.empty(n)
+    dv = np.empty(n, np.int64)
+    width = 1
+    while width < n:
+        for lo in range(0, n, 2 * width):
+            mid = min(lo + width, n)
+            hi = min(lo + 2 * width, n)
+            i = lo
+            j = mid
+            for o in range(lo, hi):
+                if j >= hi or (i < mid and sk[i] <= sk[j]):
+                    dk[o] = sk[i]
+                    dv[o] = sv[i]
+                    i += 1
+                else:
+                    dk[o] = sk[j]
+                    dv[o] = sv[j]
+                    j += 1
+        sk, dk = dk, sk
+        sv, dv = dv, sv
+        width *= 2
+    if sk is not keys:
+        for p in range(n):
+            keys[p] = sk[p]
+            vals[p] = sv[p]
 
 
 @nb.njit(cache=True, parallel=True)
@@ -732,133 +769,28 @@ def neighbour_counts(nl, x, h, support=None):
 # --------------------------------------------------------------------------- nearest neighbour
 
 
-@nb.njit(cache=True, inline="always")
-def _scan_cell(i, v, x, cell_start, best):
-    dim = x.shape[1]
-    for j in range(cell_start[v], cell_start[v + 1]):
-        if j == i:
-            continue
-        d2 = 0.0
-        for k in range(dim):
-            dx = x[i, k] - x[j, k]
-            d2 += dx * dx
-        if d2 < best:
-            best = d2
-    return best
-
-
-@nb.njit(cache=True, parallel=True)
-def _nearest_sorted(x, pcell, cells, keys, vals, cell_start, cell_size, lo, pad, slack, out):
-    """Nearest other particle of each (sorted) particle by expanding rings of cells.
-
-    After rings 0..k are scanned, every unscanned cell is at least k cells
-    (k * cell_size, less rounding ``slack``) away, so the search stops once the
-    best distance is below that.  When a ring would cost more than visiting
-    every occupied cell, it scans all cells, skipping those whose box is
-    farther than the best distance (this is what bounds the work for outliers).
-    """
-    n, dim = x.shape
-    mask = keys.shape[0] - 1
-    ncell = cells.shape[0]
-    for i in nb.prange(n):
-        c = pcell[i]
-        a0 = cells[c, 0]
-        b0 = cells[c, 1]
-        z0 = cells[c, 2]
-        best = _scan_cell(i, c, x, cell_start, np.inf)
-        k = 0
-        done = False
-        while not done:
-            reach = k * cell_size - slack
-            if reach > 0.0 and best < reach * reach:
-                break
-            k += 1
-            side = 2 * k + 1
-            cube = side ** dim
-            if cube > 4 * ncell:
-                # exhaustive over occupied cells, pruned by box distance
-                for v in range(ncell):
-                    bd2 = 0.0
-                    for d in range(dim):
-                        clo = lo[d] + (cells[v, d] - pad) * cell_size - slack
-                        chi = clo + cell_size + 2.0 * slack
-                        xi = x[i, d]
-                        if xi < clo:
-                            bd2 += (clo - xi) * (clo - xi)
-                        elif xi > chi:
-                            bd2 += (xi - chi) * (xi - chi)
-                    if bd2 < best:
-                        best = _scan_cell(i, v, x, cell_start, best)
-                done = True
-                break
-            # the ring: cells at Chebyshev distance exactly k
-            kz = k if dim == 3 else 0
-            ky = k if dim >= 2 else 0
-            for dz in range(-kz, kz + 1):
-                for dy in range(-ky, ky + 1):
-                    on_face = (dim == 3 and (dz == -k or dz == k)) or (dim >= 2 and (dy == -k or dy == k))
-                    if on_face:
-                        for dx in range(-k, k + 1):
-                            v = _lookup(keys, vals, mask, a0 + dx, b0 + dy, z0 + dz)
-                            if v >= 0:
-                                best = _scan_cell(i, v, x, cell_start, best)
-                    else:
-                        v = _lookup(keys, vals, mask, a0 - k, b0 + dy, z0 + dz)
-                        if v >= 0:
-                            best = _scan_cell(i, v, x, cell_start, best)
-                        v = _lookup(keys, vals, mask, a0 + k, b0 + dy, z0 + dz)
-                        if v >= 0:
-                            best = _scan_cell(i, v, x, cell_start, best)
-        out[i] = np.sqrt(best)
-
-
-def _nearest_cell_size(x):
-    """Cell side aiming at a few particles per cell in the bulk of the cloud.
-
-    The estimate uses the 10-90 % quantile box per axis, so a far outlier does
-    not inflate it; ``_nearest_all`` then halves it while cells stay crowded.
-    """
-    n, dim = x.shape
-    ql = np.quantile(x, 0.1, axis=0)
-    qh = np.quantile(x, 0.9, axis=0)
-    ext = qh - ql
-    full = x.max(axis=0) - x.min(axis=0)
-    pos = ext > 1e-12 * max(float(full.max()), 1e-300)
-    if not pos.any():
-        pos = full > 0
-        ext = full
-        if not pos.any():
-            return 1.0
-    de = int(pos.sum())
-    vol = float(np.prod(ext[pos]))
-    frac = 0.8**de
-    return (2.0 * vol / max(frac * n, 1.0)) ** (1.0 / de)
-
-
 def _nearest_all(x):
-    n, dim = x.shape
+    """Nearest other point of each point of one part: a k-d tree (scipy's cKDTree, exact)
+    over the distinct positions. It replaced a compiled ring search over this module's
+    cells that cost 6 s of compiling at every fresh install for a pass done once at set-up,
+    and took the same time warm (1e5 to 1e6 points). Coincident points are taken out first:
+    a tree cannot split a crowd of equal points and would search it pair by pair."""
+    from scipy.spatial import cKDTree
+    n = x.shape[0]
     out = np.full(n, np.inf)
     if n < 2:
         return out
-    c = _nearest_cell_size(x)
-    g = _make_grid(x, c, 2)
-    for _ in range(60):
-        counts = np.diff(g.cell_start)
-        crowd = float((counts.astype(np.float64) ** 2).sum()) / n  # mean cell-mates seen by a particle
-        if crowd <= 16.0 or 0.5 * c < 1e-300:
-            break
-        g2 = _make_grid(x, 0.5 * c, 2)
-        # coincident points never spread out: stop when halving stops helping
-        if np.diff(g2.cell_start).max() == counts.max() and g2.cells.shape[0] == g.cells.shape[0]:
-            break
-        g, c = g2, 0.5 * c
-    xs = np.ascontiguousarray(x[g.order])
-    scale = float(max(np.abs(x).max(), 1e-300))
-    slack = 64.0 * np.finfo(np.float64).eps * scale + 1e-9 * g.cell_size
-    d = np.empty(n)
-    _nearest_sorted(xs, g.pcell, g.cells, g.keys, g.vals, g.cell_start, g.cell_size, g.lo, g.pad,
-                    slack, d)
-    out[g.order] = d
+    order = np.lexsort(x.T[::-1])
+    xs = x[order]
+    same = (xs[1:] == xs[:-1]).all(axis=1)          # row k+1 repeats row k
+    first = np.concatenate(([True], ~same))         # the first row of each distinct position
+    group = np.cumsum(first) - 1
+    u = xs[first]
+    d = np.full(u.shape[0], np.inf)
+    if u.shape[0] > 1:
+        d = cKDTree(u).query(u, k=2, workers=nb.get_num_threads())[0][:, 1]
+    d[np.bincount(group) > 1] = 0.0
+    out[order] = d[group]
     return out
 
 

@@ -31,13 +31,14 @@ CFL_SPH = 0.3
 
 
 class Simulation:
-    def __init__(self, cfg, st, skin=None, resort_every=None, fused=None):
+    def __init__(self, cfg, st, skin=None, resort_every=None, fused=True):
         self.cfg = cfg
         # fused: the cycle's sweeps as cycle.py's three parallel regions; False runs each
         # term as its own kernel (the same bits; tests and benchmarks compare the two).
-        # None: fused on more than one thread, where each region saved is a wake-up of the
-        # workers; on one thread the separate kernels are 2 % faster (their loops vectorise
-        # better; docs/performance.md)
+        # Fused is 1.27x faster a step at 3,200 particles on two threads (each region saved
+        # is a wake-up of the workers), 2 % slower on one (the separate kernels' loops
+        # vectorise better), and compiles 8-17 s sooner at a fresh install
+        # (docs/performance.md)
         self.fused = fused
         self._signal = (-1, np.inf)
         self.st = st
@@ -95,9 +96,6 @@ class Simulation:
         self._rates()
         self._nearest_at = (-1, None)
         self.pair0 = float(self._nearest().min()) if n else np.inf
-
-    def _fuse(self):
-        return self.fused if self.fused is not None else numba.get_num_threads() > 1
 
     def __setstate__(self, state):
         """A checkpoint read back: pickling copies each array, so the real rows are made
@@ -227,7 +225,7 @@ class Simulation:
         if self.packed.shape[0] != m:
             self.packed = np.empty((m, forces.NPACK))
         struct = st.structures
-        if self._fuse() and sol is None and not (struct is not None and struct.moving_ghosts):
+        if self.fused and sol is None and not (struct is not None and struct.moving_ghosts):
             cycle.prepare(n, m, st.eos_row, cfg.eos_kind, cfg.eos_prm, st.rho0, st.e, st.pcut,
                           st.cfloor2, self.g_src, self.g_R, self.g_t, self.x_all, self.v_all,
                           self.rho_all, self.p_all, self.c_all, self.h_all, self.mass_all,
@@ -294,7 +292,7 @@ class Simulation:
         n = st.n
         tss = self.tssfac()
         at, bound = self._signal
-        if not self._fuse():
+        if not self.fused:
             bound = integrate.signal_dt(n, st.h, self.c_all[:n], st.v)
         elif at != self.cycle:
             # not the bound the cycle's last sweep took (cycle.finish): before the first
@@ -322,7 +320,7 @@ class Simulation:
         t0 = time.perf_counter()
         has_fixed = self.has_fixed
         struct = st.structures
-        fused = self._fuse()
+        fused = self.fused
         if struct is not None:
             x_old = st.x.copy()
             hmax_old = float(st.h.max()) if n else 0.0
@@ -705,20 +703,27 @@ class Simulation:
 @njit(cache=True, parallel=True)
 def _relabel(start, nbr, x0, h0, newpos):
     """The CSR list with row p moved to row newpos[p] and every index mapped likewise."""
+    # plain loops, not np.zeros / np.cumsum / row slices: inside a parallel function each of
+    # those is a parallel loop or a shape-checked copy of its own, and compiling them took
+    # most of this kernel's 6 s
     m = start.shape[0] - 1
-    cnt = np.zeros(m + 1, dtype=np.int64)
+    dim = x0.shape[1]
+    new_start = np.empty(m + 1, dtype=np.int64)
+    new_start[0] = 0
     for p in range(m):
-        cnt[newpos[p] + 1] = start[p + 1] - start[p]
-    new_start = np.cumsum(cnt)
-    new_nbr = np.empty_like(nbr)
-    x0n = np.empty_like(x0)
-    h0n = np.empty_like(h0)
+        new_start[newpos[p] + 1] = start[p + 1] - start[p]
+    for q in range(m):
+        new_start[q + 1] += new_start[q]
+    new_nbr = np.empty(nbr.shape[0], dtype=nbr.dtype)
+    x0n = np.empty((x0.shape[0], dim))
+    h0n = np.empty(h0.shape[0])
     for p in prange(m):
         q = newpos[p]
         o = new_start[q]
         for k in range(start[p], start[p + 1]):
             new_nbr[o] = newpos[nbr[k]]
             o += 1
-        x0n[q] = x0[p]
+        for a in range(dim):
+            x0n[q, a] = x0[p, a]
         h0n[q] = h0[p]
     return new_start, new_nbr, x0n, h0n
