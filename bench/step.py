@@ -2,7 +2,8 @@
 
 Reports particle-steps per second, the share of grid / pair pass / updates / output in a
 step, and the ratio of the whole step to the bare pair loop over the same neighbour list
-(the floor: it only visits each listed pair). Run: `make bench` or `python -m bench.step`.
+(the floor: it only visits each listed pair). Run: `make bench` or `python -m bench.step`;
+`python -m bench.step --sizes [DIM ...]`: the cost per particle-step at 1e4, 1e5, 1e6.
 """
 from __future__ import annotations
 
@@ -130,9 +131,29 @@ def measure(dim, n_target, steps=40, resort_every=None):
                     **tm)
 
 
-def main():
+def sizes(dims, targets):
+    """Cost per particle-step against size (the same swirling scene, the engine's policy)."""
+    rows = []
+    for dim in dims:
+        for n in targets:
+            r = measure(dim, int(n), steps=max(10, min(40, int(4e6 / n))))
+            rows.append(r)
+            print(f"{dim}D {r['n']:>9,} particles: {r['step'] * 1e3:9.2f} ms a step, "
+                  f"{r['step'] / r['n'] * 1e6:.3f} us per particle-step, {r['rebuilds']} "
+                  f"rebuilds in {r['steps']} steps", flush=True)
+    return rows
+
+
+def main(argv=None):
+    import sys
+
     import numba
+    argv = sys.argv[1:] if argv is None else list(argv)
     print(f"numba threads: {numba.get_num_threads()}")
+    if argv[:1] == ["--sizes"]:
+        # python -m bench.step --sizes [DIM ...] : 1e4, 1e5 and 1e6 particles
+        dims = [int(a) for a in argv[1:]] or [2, 3]
+        return sizes(dims, (1e4, 1e5, 1e6))
     rows = []
     for dim in (2, 3):
         for label, every in (("re-sort when the margin is used (the engine)", None),

@@ -5,8 +5,9 @@ no PySPH is found.
     python -m bench.vs_pysph [--pysph-python PATH] [--cases 2d-3200 2d-1e5 3d-1e5] [--repeat 3]
 
 PYSPH_PYTHON (or --pysph-python) names an interpreter that imports pysph, e.g. a throw-away
-venv made with `pip install numpy cython mako setuptools && pip install
---no-build-isolation cyarray compyle pysph`. PySPH runs its stock examples
+venv made with `pip install numpy cython mako setuptools wheel`, then `pip install
+--no-build-isolation cyarray compyle`, then `pip install --no-build-isolation pysph` (its
+build reads cyarray's headers). PySPH runs its stock examples
 (bench/pysph_driver.py: dam_break_2d, WCSPH with the Wendland quintic at hdx 1.3, four
 layers of boundary particles; dam_break_3d, one layer and an obstacle); sphdyna runs
 decks/dam_break_2d.k at NX and a 3D dam break of the same column (symmetry-plane walls),
