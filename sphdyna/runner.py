@@ -290,8 +290,11 @@ def run(cfg, st, out_dir, stem, log: Log, end_time=None, record=None, requests=N
                        + (("rigid_kinetic_energy",) if st.structures is not None else ()),
                        resume_at=sizes.get(glstat_path))
     if not kernels_cached(st):
+        from .engine import ahead
+        helper = ahead.start(cfg.dim)
         log.info("compiling kernels (the first run of this install only; later runs start "
-                 "at once) ...")
+                 "at once" + ("; a second process compiles beside this one" if helper else "")
+                 + ") ...")
     import numba
     if numba.get_num_threads() > 1 and st.n < SERIAL_BELOW:
         log.info(f"{st.n} particles: one thread (below {SERIAL_BELOW:,} particles waking a "

@@ -647,9 +647,11 @@ def build(x, h, support, skin=None, cells_per_cutoff=1):
 
 @nb.njit(cache=True, parallel=True)
 def _top2_excess(x, x0, h, h0, half_s, nchunk):
-    n, dim = x.shape
-    t1 = np.full(nchunk, -np.inf)
-    t2 = np.full(nchunk, -np.inf)
+    n = x.shape[0]
+    # np.empty: every chunk writes its pair, and an np.full here would be a parallel loop
+    # (another wake-up of the workers) of its own
+    t1 = np.empty(nchunk)
+    t2 = np.empty(nchunk)
     for ch in nb.prange(nchunk):
         a = -np.inf
         b = -np.inf

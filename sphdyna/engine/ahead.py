@@ -1,0 +1,105 @@
+"""Compiling ahead: a first run's kernels compiled by two processes instead of one.
+
+A fresh install compiles every kernel a run calls, one after another, at its first call
+(numba's cache then keeps them for later runs). Compiling holds one core; the machine has
+more. So when a run finds the cache cold it starts this module as a helper process, which
+compiles the kernels a typical run of the scene's dimension calls, from the last the run
+will need to the first, while the run compiles from the first. Both write the same cache;
+numba reads a kernel's cache index when the kernel is first called, so each side takes what
+the other has finished instead of compiling it again, and they meet in the middle.
+
+The list (ahead.json beside this file) is the kernels and argument types a run of
+decks/dam_break_2d.k and of decks/container_small_h.k compiled, in order, recorded with
+``python -m bench.ahead_list``; tests/test_ahead.py checks that the engine still
+calls every entry with the types listed. An entry that does not match what a deck calls only
+costs the helper's time: the run compiles what it needs itself, as without the helper.
+"""
+from __future__ import annotations
+
+import importlib
+import json
+import os
+import subprocess
+import sys
+
+import numpy as np
+
+LIST = os.path.join(os.path.dirname(os.path.abspath(__file__)), "ahead.json")
+#: set to 0 to compile in the run's own process only
+ENV = "SPHDYNA_COMPILE_AHEAD"
+_helpers = []   # the running helpers, kept so that none is collected while it works
+
+
+# ---- types as JSON ---------------------------------------------------------------------
+def encode(t):
+    """A numba argument type as JSON, or None for a kind the list does not hold."""
+    from numba.core import types
+    if isinstance(t, types.Array):
+        return {"array": t.dtype.name, "ndim": t.ndim, "layout": t.layout,
+                "mutable": t.mutable}
+    if isinstance(t, (types.Integer, types.Float, types.Boolean)):
+        return "bool" if isinstance(t, types.Boolean) else t.name
+    return None
+
+
+def decode(d):
+    import numba
+    from numba.core import types
+    if isinstance(d, dict):
+        return types.Array(numba.from_dtype(np.dtype(d["array"])), d["ndim"], d["layout"],
+                           readonly=not d["mutable"])
+    return numba.from_dtype(np.dtype(d))
+
+
+def resolve(module, qualname, dim):
+    """The dispatcher an entry names (the neighbour-list passes are made per dimension)."""
+    mod = importlib.import_module(module)
+    if qualname.startswith("_passes.<locals>."):
+        count_pass, fill_pass = mod._passes(dim)
+        return {"count_pass": count_pass, "fill_pass": fill_pass}[qualname.rsplit(".", 1)[1]]
+    obj = mod
+    for part in qualname.split("."):
+        obj = getattr(obj, part)
+    return obj
+
+
+def entries(dim):
+    try:
+        with open(LIST) as f:
+            return json.load(f).get(str(dim), [])
+    except (OSError, ValueError):
+        return []
+
+
+# ---- the helper ------------------------------------------------------------------------
+def compile_all(dim):
+    """Compile the list of ``dim`` from its end; a failing entry is skipped."""
+    done = 0
+    for module, qualname, args in reversed(entries(dim)):
+        try:
+            disp = resolve(module, qualname, dim)
+            disp.compile(tuple(decode(a) for a in args))
+            done += 1
+        except Exception:  # a stale entry: the run compiles what it needs itself
+            continue
+    return done
+
+
+def start(dim):
+    """Start the helper for a run of dimension ``dim`` (a cold cache); returns it, or None
+    where there is no list, the user switched it off, or the process cannot start."""
+    if os.environ.get(ENV, "1") == "0" or not entries(dim):
+        return None
+    env = dict(os.environ, NUMBA_NUM_THREADS="1")
+    try:
+        proc = subprocess.Popen([sys.executable, "-m", "sphdyna.engine.ahead", str(dim)],
+                                env=env, stdin=subprocess.DEVNULL,
+                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    except OSError:
+        return None
+    _helpers.append(proc)
+    return proc
+
+
+if __name__ == "__main__":
+    compile_all(int(sys.argv[1]))

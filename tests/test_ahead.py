@@ -1,0 +1,64 @@
+"""The kernel list a first run's helper compiles (sphdyna/engine/ahead.py) still names what
+the engine calls, with the argument types it calls them with. When this fails, the list is
+stale: `python -m bench.ahead_list` records it again."""
+import json
+import os
+
+import numpy as np
+
+from sphdyna.deck import read_deck
+from sphdyna.engine import ahead, setup
+from sphdyna.engine.loop import Simulation
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+BIG = {"advance", "prepare", "finish", "pair_pass", "_passes.<locals>.count_pass",
+       "_passes.<locals>.fill_pass"}
+
+
+def _run(name, params):
+    cfg, st = setup.build(read_deck(os.path.join(ROOT, "decks", name), params, for_run=True))
+    sim = Simulation(cfg, st)
+    for _ in range(3):
+        sim.step(sim.stable_dt())
+    sim.point_data()
+    return sim
+
+
+def _check(dim):
+    checked = set()
+    for module, qualname, args in ahead.entries(dim):
+        disp = ahead.resolve(module, qualname, dim)
+        sig = tuple(ahead.decode(a) for a in args)
+        assert tuple(ahead.decode(ahead.encode(t)) for t in sig) == sig
+        if disp.signatures:   # called in this process (a kernel inlined by another is not)
+            assert sig in disp.signatures, f"{module}.{qualname}: {sig} not in {disp.signatures}"
+            checked.add(qualname)
+    assert BIG <= checked, BIG - checked
+
+
+def test_the_2d_list_is_what_a_2d_run_calls():
+    _run("dam_break_2d.k", {"NX": "10"})
+    _check(2)
+
+
+def test_the_3d_list_is_what_a_3d_run_calls():
+    _run("container_small_h.k", {"N": "6"})
+    _check(3)
+
+
+def test_the_helper_skips_what_it_cannot_compile(tmp_path, monkeypatch):
+    good = next(e for e in ahead.entries(2) if e[1] == "_stable_sort")
+    bad = [["sphdyna.engine.grid", "no_such_kernel", ["int64"]],
+           ["sphdyna.engine.grid", "_stable_sort", ["int64"]]]   # one argument of two
+    path = tmp_path / "list.json"
+    path.write_text(json.dumps({"2": [good] + bad}))
+    monkeypatch.setattr(ahead, "LIST", str(path))
+    assert ahead.compile_all(2) == 1
+    monkeypatch.setenv(ahead.ENV, "0")
+    assert ahead.start(2) is None
+    # the kernel the helper compiled works
+    k = np.array([3.0, 1.0, 2.0])
+    v = np.arange(3, dtype=np.int64)
+    from sphdyna.engine import grid
+    grid._stable_sort(k, v)
+    assert list(v) == [1, 2, 0]
