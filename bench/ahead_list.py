@@ -2,9 +2,10 @@
 
     python -m bench.ahead_list
 
-Runs decks/dam_break_2d.k (2D) and decks/container_small_h.k (3D) briefly, each in a process
-with an empty kernel cache and the helper off, notes every kernel numba compiles with its
-argument types in the order of compiling, and writes sphdyna/engine/ahead.json. Run it when
+Runs one deck of each scene kind (a 2D and a 3D fluid, solid and rigid-body scene: DECKS)
+through set-up, three cycles and an output state, each in a process with an empty kernel
+cache, notes every kernel numba compiles with its argument types in the order of compiling,
+and writes sphdyna/engine/ahead.json. Run it when
 tests/test_ahead.py says the list no longer matches the engine.
 """
 from __future__ import annotations
@@ -18,11 +19,15 @@ import tempfile
 from sphdyna.engine import ahead
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-DECKS = {2: "dam_break_2d.k", 3: "container_small_h.k"}
+#: scene kind (sphdyna.engine.ahead.kind) -> the deck whose first cycles are recorded
+DECKS = {"2": "dam_break_2d.k", "3": "container_small_h.k",
+         "2-solid": "rubber_rings_2d.k", "3-solid": "taylor_bar_3d.k",
+         "2-rigid": "tank_rigid_container_2d.k", "3-rigid": "bird_on_plate_3d.k"}
 
 
-def child(deck, out, dim):
+def child(deck, kind):
     """In a process with an empty cache: run the deck briefly, print what it compiled."""
+    dim = int(kind[0])
     from numba.core import event
     seen = []
 
@@ -49,36 +54,39 @@ def child(deck, out, dim):
                 seen.append(key)
 
     event.register("numba:compile", Rec())
-    from sphdyna import cli
-    sys.argv = ["sphdyna", "run", deck, "--out", out, "--end-time", "0.003", "--quiet"]
-    try:
-        cli.main()
-    except SystemExit:
-        pass
+    from sphdyna.deck import read_deck
+    from sphdyna.engine import setup
+    from sphdyna.engine.loop import Simulation
+    cfg, st = setup.build(read_deck(deck, for_run=True))
+    assert ahead.kind(cfg, st) == kind, (deck, ahead.kind(cfg, st), kind)
+    sim = Simulation(cfg, st)
+    for _ in range(3):
+        sim.step(sim.stable_dt())
+    sim.point_data()
+    sim.glstat()
     print(json.dumps(seen))
 
 
 def main():
     lists = {}
-    for dim, name in DECKS.items():
-        with tempfile.TemporaryDirectory() as cache, tempfile.TemporaryDirectory() as out:
-            env = dict(os.environ, NUMBA_CACHE_DIR=cache, **{ahead.ENV: "0"})
+    for kind, name in DECKS.items():
+        with tempfile.TemporaryDirectory() as cache:
+            env = dict(os.environ, NUMBA_CACHE_DIR=cache)
             r = subprocess.run([sys.executable, "-m", "bench.ahead_list", "--child",
-                                os.path.join(ROOT, "decks", name), out, str(dim)], env=env,
-                               cwd=ROOT,
+                                os.path.join(ROOT, "decks", name), kind], env=env, cwd=ROOT,
                                capture_output=True, text=True, check=True)
-            lists[str(dim)] = json.loads(r.stdout.strip().splitlines()[-1])
-            print(f"{dim}D ({name}): {len(lists[str(dim)])} kernels", flush=True)
+            lists[kind] = json.loads(r.stdout.strip().splitlines()[-1])
+            print(f"{kind} ({name}): {len(lists[kind])} kernels", flush=True)
     with open(ahead.LIST, "w") as f:   # an entry a line, so that a change reads in a diff
         f.write("{\n")
-        for k, (dim, rows) in enumerate(lists.items()):
-            f.write(f'"{dim}": [\n' + ",\n".join(json.dumps(r) for r in rows) + "\n]"
+        for k, (kind, rows) in enumerate(lists.items()):
+            f.write(f'"{kind}": [\n' + ",\n".join(json.dumps(r) for r in rows) + "\n]"
                     + (",\n" if k < len(lists) - 1 else "\n"))
         f.write("}\n")
 
 
 if __name__ == "__main__":
     if sys.argv[1:2] == ["--child"]:
-        child(sys.argv[2], sys.argv[3], int(sys.argv[4]))
+        child(sys.argv[2], sys.argv[3])
     else:
         main()

@@ -291,7 +291,7 @@ def run(cfg, st, out_dir, stem, log: Log, end_time=None, record=None, requests=N
                        resume_at=sizes.get(glstat_path))
     if not kernels_cached(st):
         from .engine import ahead
-        helper = ahead.start(cfg.dim)
+        helper = ahead.start(ahead.kind(cfg, st))
         log.info("compiling kernels (the first run of this install only; later runs start "
                  "at once" + ("; a second process compiles beside this one" if helper else "")
                  + ") ...")

@@ -3,13 +3,14 @@
 A fresh install compiles every kernel a run calls, one after another, at its first call
 (numba's cache then keeps them for later runs). Compiling holds one core; the machine has
 more. So when a run finds the cache cold it starts this module as a helper process, which
-compiles the kernels a typical run of the scene's dimension calls, from the last the run
+compiles the kernels a typical run of the scene's kind (dimension; fluid, solid or with rigid
+bodies) calls, from the last the run
 will need to the first, while the run compiles from the first. Both write the same cache;
 numba reads a kernel's cache index when the kernel is first called, so each side takes what
 the other has finished instead of compiling it again, and they meet in the middle.
 
-The list (ahead.json beside this file) is the kernels and argument types a run of
-decks/dam_break_2d.k and of decks/container_small_h.k compiled, in order, recorded with
+The list (ahead.json beside this file) is, for each kind, the kernels and argument types the
+first cycles of one deck of that kind compiled, in order (bench/ahead_list.py), recorded with
 ``python -m bench.ahead_list``; tests/test_ahead.py checks that the engine still
 calls every entry with the types listed. An entry that does not match what a deck calls only
 costs the helper's time: the run compiles what it needs itself, as without the helper.
@@ -63,19 +64,27 @@ def resolve(module, qualname, dim):
     return obj
 
 
-def entries(dim):
+def kind(cfg, st):
+    """The list a scene takes: its dimension, and whether it has solids or rigid bodies
+    (each brings kernels of its own)."""
+    return (f"{cfg.dim}" + ("-solid" if st.solid is not None else "")
+            + ("-rigid" if st.structures is not None else ""))
+
+
+def entries(kind):
     try:
         with open(LIST) as f:
-            return json.load(f).get(str(dim), [])
+            return json.load(f).get(str(kind), [])
     except (OSError, ValueError):
         return []
 
 
 # ---- the helper ------------------------------------------------------------------------
-def compile_all(dim):
-    """Compile the list of ``dim`` from its end; a failing entry is skipped."""
+def compile_all(kind):
+    """Compile the list of ``kind`` from its end; a failing entry is skipped."""
     done = 0
-    for module, qualname, args in reversed(entries(dim)):
+    dim = int(str(kind)[0])
+    for module, qualname, args in reversed(entries(kind)):
         try:
             disp = resolve(module, qualname, dim)
             disp.compile(tuple(decode(a) for a in args))
@@ -85,14 +94,14 @@ def compile_all(dim):
     return done
 
 
-def start(dim):
-    """Start the helper for a run of dimension ``dim`` (a cold cache); returns it, or None
-    where there is no list, the user switched it off, or the process cannot start."""
-    if os.environ.get(ENV, "1") == "0" or not entries(dim):
+def start(kind):
+    """Start the helper for a run of this ``kind`` (a cold cache); returns it, or None where
+    there is no list for it, the user switched it off, or the process cannot start."""
+    if os.environ.get(ENV, "1") == "0" or not entries(kind):
         return None
     env = dict(os.environ, NUMBA_NUM_THREADS="1")
     try:
-        proc = subprocess.Popen([sys.executable, "-m", "sphdyna.engine.ahead", str(dim)],
+        proc = subprocess.Popen([sys.executable, "-m", "sphdyna.engine.ahead", str(kind)],
                                 env=env, stdin=subprocess.DEVNULL,
                                 stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     except OSError:
@@ -102,4 +111,4 @@ def start(dim):
 
 
 if __name__ == "__main__":
-    compile_all(int(sys.argv[1]))
+    compile_all(sys.argv[1])
