@@ -292,15 +292,10 @@ class Simulation:
         n = st.n
         tss = self.tssfac()
         at, bound = self._signal
-        if not self.fused:
+        if not self.fused or at != self.cycle:
+            # not the bound the cycle's last sweep took (cycle.finish): unfused, before the
+            # first cycle, or after particles were stopped
             bound = integrate.signal_dt(n, st.h, self.c_all[:n], st.v)
-        elif at != self.cycle:
-            # not the bound the cycle's last sweep took (cycle.finish): before the first
-            # cycle, or after particles were stopped
-            v2 = (st.v * st.v).sum(axis=1)
-            sig = self.c_all[:n] + np.sqrt(v2)
-            ok = sig > 0.0
-            bound = float((st.h[ok] / sig[ok]).min()) if ok.any() else np.inf
         dt = tss * CFL_SPH * bound
         if cfg.with_visc:
             nu = st.visc / st.rho
