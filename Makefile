@@ -10,9 +10,12 @@ OUT    ?= out
 
 export NUMBA_CACHE_DIR := $(ROOT)/.numba_cache
 
-.PHONY: install demo test test-fast bench paraview clean studies validate chart batch
+.PHONY: install demo test test-fast bench paraview clean studies validate chart batch mindeps
 
+# then every kind of scene's kernels compiled into the cache, so that a first run starts
+# stepping at once (a no-op once done for these sources)
 install: $(STAMP)
+	$(BIN)/sphdyna warm
 
 $(STAMP): $(ROOT)/pyproject.toml
 	@command -v $(PYTHON) >/dev/null 2>&1 || { echo "error: $(PYTHON) not found (set PYTHON=...)"; exit 1; }
@@ -41,6 +44,16 @@ test: install paraview
 
 test-fast: install
 	$(BIN)/python -m pytest -q -n $(TEST_JOBS) --dist loadfile -m "not slow" tests
+
+# The oldest dependency versions pyproject.toml allows (.ci/min-versions.txt), in a venv and
+# a kernel cache of their own, through the fast tier (the test tools take their newest).
+MIN := $(ROOT)/.venv-min
+mindeps:
+	test -d $(MIN) || $(PYTHON) -m venv $(MIN)
+	$(MIN)/bin/python -m pip install --quiet --upgrade pip
+	$(MIN)/bin/python -m pip install --quiet -c $(ROOT)/.ci/min-versions.txt -e '$(ROOT)[test,d3plot,sweep]'
+	cd $(ROOT) && NUMBA_CACHE_DIR=$(ROOT)/.numba_cache_min $(MIN)/bin/python -m pytest -q \
+	  -n $(TEST_JOBS) --dist loadfile -m "not slow" tests
 
 bench: install
 	$(BIN)/python -m bench

@@ -1,5 +1,5 @@
 """Command line: `sphdyna run DECK --out DIR`, `sphdyna check DECK [--json]`, `sphdyna sweep`,
-`sphdyna plot`, `sphdyna examples` and `sphdyna view`.
+`sphdyna plot`, `sphdyna examples`, `sphdyna view` and `sphdyna warm`.
 
 Only wiring: deck -> model -> engine -> io. Every failure is one line on stderr and a
 non-zero exit code (2 bad input, bad options included; 3 the run failed; 130 interrupted
@@ -308,6 +308,17 @@ def run(deck, out_dir, params, end_time, user_h, quiet, ncpu, probes, restart, f
     """Run DECK and write a VTU time series (+ PVD), a glstat CSV, the log and a run
     record (<stem>.log, <stem>_run.json)."""
     from . import runner
+    # what numba compiles is said from the start (set-up compiles too), on stderr until
+    # the run's log exists
+    with runner.CompileNotes(lambda line: None if quiet else click.echo(line, err=True)) \
+            as notes:
+        _run(notes, deck, out_dir, params, end_time, user_h, quiet, ncpu, probes, restart,
+             formats)
+
+
+def _run(notes, deck, out_dir, params, end_time, user_h, quiet, ncpu, probes, restart,
+         formats):
+    from . import runner
     from .engine import setup
     from .io.histories import Histories
     threads = _threads(ncpu)
@@ -337,6 +348,7 @@ def run(deck, out_dir, params, end_time, user_h, quiet, ncpu, probes, restart, f
     record = runner.RunRecord(out_dir, stem, deck, _overrides(params), threads, scene, cfg, st)
     log = runner.Log(quiet=quiet, file=os.path.join(out_dir, f"{stem}.log"),
                      append=resume is not None)
+    notes.say = log.info
     for w in list(scene.warnings) + list(cfg.notes):
         log.warn(w)
     signal.signal(signal.SIGTERM, _terminate)  # a batch system's stop: like Ctrl-C
@@ -486,6 +498,23 @@ def examples(folder):
         with resources.as_file(src / name) as path:
             shutil.copyfile(path, os.path.join(folder, name))
     click.echo(f"copied {len(names)} decks to {folder}", err=True)
+
+
+@main.command()
+@click.option("--jobs", "-j", type=click.IntRange(1, 64), default=None,
+              help="processes that compile side by side (default: the cores, at most 4)")
+@click.option("--force", is_flag=True, help="compile again even if the cache is warm")
+@click.option("--quiet", "-q", is_flag=True, help="no progress lines")
+@_guard
+def warm(jobs, force, quiet):
+    """Compile the kernels of every kind of scene now (`make install` does), so that a
+    first run of any kind starts stepping at once instead of compiling first."""
+    from .runner import warm as w
+    say = (lambda line: None) if quiet else (lambda line: click.echo(line, err=True))
+    n, secs = w.warm(jobs, say=say, force=force)
+    if not quiet:
+        click.echo(f"kernels compiled: {n} in {secs:.0f} s ({os.environ['NUMBA_CACHE_DIR']})"
+                   if n else "kernels already compiled: nothing to do", err=True)
 
 
 @main.command(context_settings={"ignore_unknown_options": True, "allow_extra_args": True})

@@ -51,3 +51,38 @@ def test_the_installed_wheel_works_outside_the_project(tmp_path):
     # the ParaView macro ships with it, and the measures' reference data
     assert (target / "sphdyna" / "paraview" / "spheres.py").exists()
     assert (target / "sphdyna" / "measure" / "data" / "dambreak_koshizuka_oka_1996.csv").exists()
+
+
+def test_the_minimum_versions_file_holds_pyprojects_bounds():
+    """`make mindeps` installs .ci/min-versions.txt: each dependency's lowest allowed release
+    as pyproject.toml states it, so that the check runs what the bounds promise."""
+    import re
+    import tomllib
+    with open(os.path.join(ROOT, "pyproject.toml"), "rb") as f:
+        project = tomllib.load(f)["project"]
+    reqs = list(project["dependencies"])
+    for extra in ("d3plot", "sweep", "test"):
+        reqs += project["optional-dependencies"][extra]
+    bounds = {}
+    for r in reqs:
+        m = re.fullmatch(r"([A-Za-z0-9_.\-]+(?:\[[a-z,]+\])?)>=([0-9.]+)", r)
+        assert m, f"{r}: a dependency without a lower bound"
+        bounds[m.group(1)] = m.group(2)
+    pins = {}
+    with open(os.path.join(ROOT, ".ci", "min-versions.txt")) as f:
+        for line in f:
+            line = line.split("#")[0].strip()
+            if line:
+                name, ver = line.split("==")
+                pins[name] = ver
+    tools = {"pytest", "pytest-xdist", "hypothesis"}   # the test tools take their newest
+    if "dask[distributed]" in bounds:   # a constraints file takes no extras: dask's own pin
+        bounds["dask"] = bounds["distributed"] = bounds.pop("dask[distributed]")
+
+    def same(a, b):
+        pad = lambda v: tuple(int(x) for x in v.split(".")) + (0,) * (3 - v.count(".") - 1)
+        return pad(a) == pad(b)
+    want = {k: v for k, v in bounds.items() if k not in tools}
+    assert set(pins) == set(want), set(pins) ^ set(want)
+    for name, ver in want.items():
+        assert same(pins[name], ver), f"{name}: pinned {pins[name]}, pyproject >= {ver}"

@@ -35,6 +35,8 @@ _helpers = []   # the running helpers, kept so that none is collected while it w
 def encode(t):
     """A numba argument type as JSON, or None for a kind the list does not hold."""
     from numba.core import types
+    if isinstance(t, types.Literal):
+        return None   # a constant in a caller's call: compiled with (and cached in) the caller
     if isinstance(t, types.Array):
         return {"array": t.dtype.name, "ndim": t.ndim, "layout": t.layout,
                 "mutable": t.mutable}
@@ -65,18 +67,47 @@ def resolve(module, qualname, dim):
 
 
 def kind(cfg, st):
-    """The list a scene takes: its dimension, and whether it has solids or rigid bodies
-    (each brings kernels of its own)."""
+    """The list a scene takes: its dimension, and whether it has solids, rigid bodies or
+    deformable finite elements (each brings kernels of its own)."""
     return (f"{cfg.dim}" + ("-solid" if st.solid is not None else "")
-            + ("-rigid" if st.structures is not None else ""))
+            + ("-rigid" if st.structures is not None else "")
+            + ("-fe" if getattr(st, "fe", None) is not None else ""))
+
+
+def _lists():
+    try:
+        with open(LIST) as f:
+            return json.load(f)
+    except (OSError, ValueError):
+        return {}
 
 
 def entries(kind):
-    try:
-        with open(LIST) as f:
-            return json.load(f).get(str(kind), [])
-    except (OSError, ValueError):
-        return []
+    """The list of ``kind``; a kind no deck recorded (a 3D solid with rigid bodies) takes
+    the lists of the recorded kinds of its dimension whose parts it has, in turn."""
+    lists = _lists()
+    kind = str(kind)
+    if kind in lists:
+        return lists[kind]
+    have = set(kind.split("-"))
+    out = []
+    for k, rows in lists.items():
+        if k != kind and set(k.split("-")) <= have:
+            out += [r for r in rows if r not in out]
+    return out
+
+
+def every_entry():
+    """(dim, entry) of every kind's list, each entry once per dimension."""
+    seen, out = set(), []
+    for k, rows in _lists().items():
+        dim = int(k[0])
+        for r in rows:
+            key = (dim, json.dumps(r))
+            if key not in seen:
+                seen.add(key)
+                out.append((dim, r))
+    return out
 
 
 # ---- the helper ------------------------------------------------------------------------
@@ -110,5 +141,33 @@ def start(kind):
     return proc
 
 
+def compile_share(k, jobs, say=None):
+    """``sphdyna warm``'s worker ``k`` of ``jobs``: compile every entry of all the lists,
+    starting a k-th of the way along and going round. numba looks in the cache before it
+    compiles, so each worker loads what the others have finished and the compile is shared
+    out without any further coordination. ``say(i, n, name)`` after each entry; returns
+    the count compiled or loaded."""
+    rows = every_entry()
+    first = k * len(rows) // max(jobs, 1)
+    rows = rows[first:] + rows[:first]
+    done = 0
+    for i, (dim, (module, qualname, args)) in enumerate(rows):
+        try:
+            resolve(module, qualname, dim).compile(tuple(decode(a) for a in args))
+            done += 1
+        except Exception:  # a stale entry: a run compiles what it needs itself
+            pass
+        if say is not None:
+            say(i + 1, len(rows), f"{module.rsplit('.', 1)[-1]}.{qualname.rsplit('.', 1)[-1]}")
+    return done
+
+
+def _say(k, n, name):
+    print(f"{k} {n} {name}", flush=True)
+
+
 if __name__ == "__main__":
-    compile_all(sys.argv[1])
+    if sys.argv[1] == "--share":
+        compile_share(int(sys.argv[2]), int(sys.argv[3]), _say)
+    else:
+        compile_all(sys.argv[1])

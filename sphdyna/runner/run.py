@@ -146,10 +146,8 @@ def _prepare_threads(cfg, st, log, record):
     """The compile helper on a cold cache, and one thread for a small scene."""
     if not kernels_cached(st):
         from ..engine import ahead
-        helper = ahead.start(ahead.kind(cfg, st))
-        log.info("compiling kernels (the first run of this install only; later runs start "
-                 "at once" + ("; a second process compiles beside this one" if helper else "")
-                 + ") ...")
+        if ahead.start(ahead.kind(cfg, st)) is not None:
+            log.info("a second process compiles this kind of scene's kernels beside this one")
     if numba.get_num_threads() > 1 and st.n < SERIAL_BELOW:
         log.info(f"{st.n} particles: one thread (below {SERIAL_BELOW:,} particles waking a "
                  "second one for each of a cycle's parallel loops costs more than it saves; "
