@@ -333,6 +333,11 @@ def run(deck, out_dir, params, end_time, user_h, quiet, ncpu, probes, restart, f
     else:
         out_dir = out_dir or os.path.join("out", stem)
         cfg, st = setup.build(scene, user_h=user_h)
+    if "d3plot" in formats:
+        from .io.d3plot import refusal
+        why = refusal(st)
+        if why is not None:       # before anything is written: no file is half right
+            raise InputError(f"--format d3plot: {why}")
     _output_folder(out_dir)
     record = runner.RunRecord(out_dir, stem, deck, _overrides(params), threads, scene, cfg, st)
     log = runner.Log(quiet=quiet, file=os.path.join(out_dir, f"{stem}.log"),

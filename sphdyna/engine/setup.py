@@ -14,6 +14,7 @@ from sphdyna.model import (EosGruneisen, EosIdealGas, EosLinearPolynomial, EosMu
                            InputError, MatElastic, MatElasticPlasticHydro,
                            MatIsotropicElasticPlastic, MatJohnsonCook,
                            MatPiecewiseLinearPlasticity, MatPlasticKinematic)
+from sphdyna.model.keywords import KEYWORD_OF
 from sphdyna.model.validate import keyword_name, memory_bytes
 from . import eos as eosmod
 from . import structures
@@ -159,6 +160,7 @@ class RunConfig:
     notes: list = field(default_factory=list)
     energy: EnergyBalance = EnergyBalance()
     fe_titles: tuple = ()        # (part id, title) of each deformable structure part
+    part_types: tuple = ()       # (part id, LS-DYNA material type) of each part, for d3plot
 
 
 @dataclass
@@ -347,8 +349,26 @@ def build(scene, user_h=None) -> tuple[RunConfig, State]:
                         len(table.eos_rows), eosmod.NPARAM), windows=table.windows,
                     user_h=hook, user_parts=table.user, title=scene.title, notes=notes,
                     energy=_energy_balance(scene),
-                    fe_titles=tuple((p, scene.parts[p].title) for p in scene.deformable_parts()))
+                    fe_titles=tuple((p, scene.parts[p].title) for p in scene.deformable_parts()),
+                    part_types=_part_types(scene))
     return cfg, st
+
+
+# LS-DYNA's number of each material keyword: d3plot's material type section holds them, and
+# a reader takes a part of type 20 (rigid) to have no shell state data
+MATERIAL_TYPES = {"MAT_ELASTIC": 1, "MAT_PLASTIC_KINEMATIC": 3, "MAT_NULL": 9,
+                  "MAT_ELASTIC_PLASTIC_HYDRO": 10, "MAT_ISOTROPIC_ELASTIC_PLASTIC": 12,
+                  "MAT_JOHNSON_COOK": 15, "MAT_RIGID": 20, "MAT_PIECEWISE_LINEAR_PLASTICITY": 24}
+
+
+def _part_types(scene):
+    """(part id, LS-DYNA material type) of each part with a material card."""
+    out = []
+    for pid, part in scene.parts.items():
+        mat = scene.materials.get(part.mid)
+        if mat is not None:
+            out.append((int(pid), MATERIAL_TYPES.get(KEYWORD_OF.get(type(mat), ""), 0)))
+    return tuple(out)
 
 
 def _particles(scene):

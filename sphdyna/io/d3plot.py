@@ -49,6 +49,8 @@ import tempfile
 
 import numpy as np
 
+from ..engine.fe.shell import MRHO
+
 INSTALL = "pip install 'sphdyna[d3plot]' (or pip install lasso-python)"
 
 
@@ -135,50 +137,194 @@ def _title(title):
     return (title or "").encode("ascii", "replace").decode("ascii")[:TITLE_CHARS]
 
 
+# the shell layers written, as LS-DYNA writes them by default (*DATABASE_EXTENT_BINARY MAXINT
+# 3): the mid-surface, the inner (bottom) surface and the outer (top) surface
+SHELL_LAYERS = ("mid", "inner", "outer")
+# LS-DYNA's material type of a rigid part: such a part's shells have no state data
+RIGID_TYPE = 20
+
+
+def deck_solids(conn):
+    """Solid rows as *ELEMENT_SOLID writes them and LS-DYNA stores them: the tetrahedron
+    that hexa.collapse runs as N1 N2 N3 N3 N4 N4 N4 N4 back to N1 N2 N3 N4 N4 N4 N4 N4; a
+    pentahedron (N1 N2 N3 N4 N5 N5 N6 N6) and a hexahedron as they run."""
+    conn = np.array(conn, dtype=np.int64, copy=True)
+    tet = (conn[:, 2] == conn[:, 3]) & np.all(conn[:, 4:] == conn[:, 4:5], axis=1) & \
+        (conn[:, 3] != conn[:, 4])
+    conn[tet, 3] = conn[tet, 4]
+    return conn
+
+
+def _node_owners(st):
+    """[(group, node ids, part names)]: the particles, the rigid parts' nodes and the
+    deformable parts' nodes, each group the file's nodes once."""
+    out = [("sph", np.asarray(st.nid, dtype=np.int64), None)]
+    struct = st.structures
+    if struct is not None and struct.cells is not None and \
+            ((np.asarray(struct.cells)[:, :4] >= 0).sum(axis=1) >= 3).any():
+        rows = np.asarray(struct.cells, dtype=np.int64)
+        names = [f"rigid part {int(struct.cell_part[c])}" for c in range(rows.shape[0])]
+        out.append(("rigid", struct.node_ids, (rows, names)))
+    if st.fe is not None:
+        conn = [b.elements.conn for b in st.fe.blocks]
+        names = [f"deformable part {int(p)}" for b in st.fe.blocks for p in b.pid]
+        out.append(("fe", st.fe.node_ids, (conn, names)))
+    return out
+
+
+def _owner(nid, ids, cells):
+    """The part (name) of a cell of ``cells`` that holds node ``nid``."""
+    if cells is None:
+        return "an SPH particle"
+    row = int(np.flatnonzero(ids == nid)[0])
+    conn, names = cells
+    flat = conn if isinstance(conn, np.ndarray) else np.concatenate(
+        [np.pad(c, ((0, 0), (0, 8 - c.shape[1])), constant_values=-1) for c in conn])
+    return names[int(np.flatnonzero((flat == row).any(axis=1))[0])]
+
+
+def refusal(st):
+    """Why the scene cannot be written as a d3plot (one line), or None. A d3plot holds each
+    node id once; a node of a rigid part that is also a deformable part's node (a blade's
+    root on its hub) is two nodes here, which move apart: neither position is right for
+    both parts' elements."""
+    groups = _node_owners(st)
+    for a in range(len(groups)):
+        for b in range(a + 1, len(groups)):
+            both = np.intersect1d(groups[a][1], groups[b][1])
+            if both.size:
+                nid = int(both[0])
+                return (f"node {nid} is a node of {_owner(nid, *groups[a][1:])} and of "
+                        f"{_owner(nid, *groups[b][1:])}, which move it separately here; a "
+                        "d3plot holds each node once (write --format vtu)")
+    return None
+
+
+class _Deformable:
+    """The deformable parts' elements in the file: shells (in block order) and solids over
+    the FE nodes, which are the file's nodes from ``base`` on; each part's share of each
+    node's mass (its elements' lumped corner masses over the node's), for the part sums."""
+
+    def __init__(self, fe, base, index, pids):
+        self.pids = [int(p) for p in pids]
+        row = {p: k for k, p in enumerate(self.pids)}
+        self.part = {}
+        self.share = np.zeros((len(self.pids), fe.node_ids.size))
+        sh, so = ([b for b in fe.blocks if b.kind == kind] for kind in ("shell", "solid"))
+        self.shells = self._cells(sh, base, index, 4)
+        self.solids = self._cells(so, base, index, 8)
+        for b in fe.blocks:
+            el = b.elements
+            corner = (el.mp[:, MRHO] * el.thickness * el.areas(fe.x0) / 4.0) \
+                if b.kind == "shell" else el.mass0 / 8.0
+            rows = np.array([row[int(p)] for p in b.pid], dtype=np.int64)
+            self.part[id(b)] = rows
+            np.add.at(self.share, (np.repeat(rows, el.conn.shape[1]), el.conn.ravel()),
+                      np.repeat(corner, el.conn.shape[1]))
+        total = self.share.sum(axis=0)
+        self.share /= np.where(total > 0, total, 1.0)
+
+    @staticmethod
+    def _cells(blocks, base, index, width):
+        if not blocks:
+            return None
+        conn = [b.elements.conn if width == 4 else deck_solids(b.elements.conn)
+                for b in blocks]
+        return (np.concatenate(conn) + base,
+                np.array([index[int(p)] for b in blocks for p in b.pid], dtype=np.int64),
+                np.concatenate([b.eid for b in blocks]))
+
+    def shell_state(self, fe):
+        """Per shell: the layers' stress [ne, 3, 6] and plastic strain [ne, 3], thickness,
+        internal energy density, deletion flag."""
+        out = [_shell_layers(b.elements, fe.x) for b in fe.blocks if b.kind == "shell"]
+        return [np.concatenate(c) for c in zip(*out)]
+
+    def solid_state(self, fe):
+        """Per solid: the stress [ne, 1, 6] (the mean over its points, LS-DYNA's one
+        value per element), the plastic strain [ne, 1] and the deletion flag."""
+        els = [b.elements for b in fe.blocks if b.kind == "solid"]
+        return (np.concatenate([el.stress() for el in els])[:, None],
+                np.concatenate([el.plastic_strain() for el in els])[:, None],
+                ~np.concatenate([el.eroded for el in els]).astype(bool))
+
+    def part_rows(self, fe):
+        """Per deformable part: kinetic, internal energy, momentum (3), mass, hourglass
+        energy. A node's mass, momentum and kinetic energy (its rotary inertia's included)
+        go to the parts by their shares, so the parts sum to the model's."""
+        ke = 0.5 * (fe.mass * np.sum(fe.v * fe.v, axis=1)
+                    + fe.inertia * np.sum(fe.w * fe.w, axis=1))
+        n = len(self.pids)
+        ie, hg = np.zeros(n), np.zeros(n)
+        for b in fe.blocks:
+            el, rows = b.elements, self.part[id(b)]
+            eint, ehg = (el.eint, el.ehg) if b.kind == "shell" else (el.e_int, el.e_hg)
+            ie += np.bincount(rows, weights=eint, minlength=n)
+            hg += np.bincount(rows, weights=ehg, minlength=n)
+        return np.column_stack([self.share @ ke, ie, self.share @ (fe.mass[:, None] * fe.v),
+                                self.share @ fe.mass, hg])
+
+
+def _shell_layers(el, x):
+    """One shell set's state in d3plot's terms. The mid-surface is the middle point, or the
+    mean of the two middle points for an even NIP (as LS-DYNA forms it), inner and outer the
+    first and last points (bottom to top); stresses in global axes (LS-DYNA's default,
+    CMPFLG 0), the transverse shear Q / t at every layer. The internal energy is a density,
+    per unit volume (the element's energy over its area times thickness now)."""
+    n = el.sig.shape[1]
+    mid = [n // 2] if n % 2 else [n // 2 - 1, n // 2]
+    layers = (el.sig[:, mid].mean(axis=1), el.sig[:, 0], el.sig[:, -1])
+    # ShellSet._global: the frame stresses to global Voigt, as the VTU's
+    stress = np.stack([el._global(s) for s in layers], axis=1)
+    eps = np.stack([el.epsp[:, mid].mean(axis=1), el.epsp[:, 0], el.epsp[:, -1]], axis=1)
+    vol = el.areas(x) * el.thickness
+    density = el.eint / np.where(vol > 0, vol, np.inf)
+    return stress, eps, el.thickness, density, ~el.eroded.astype(bool)
+
+
 class D3plotSeries:
     """DIR/<stem>.d3plot and one DIR/<stem>.d3plotNN per ``add``.
 
     x0 [N, dim] the particles' initial positions, node_ids [N], part_index [N] (0-based into
     ``parts``), all in the engine's current order (any: the file's is ascending node id);
     parts: [(pid, title)] of the SPH parts then the rigid parts; shells: None or
-    (X0 [M, 3], node_ids [M], cells [C, 4] (-1 padded) into X0, cell_part [C] pid);
-    walls: None or (plane_p [k, dim], plane_n [k, dim], wall_number [k]) of the mirror
-    planes, those with a wall number > 0 being rigid walls whose force ``add`` is given;
-    title: the deck's."""
+    (X0 [M, 3], node_ids [M], cells [C, 4] (-1 padded) into X0, cell_part [C] pid) of the
+    rigid surfaces; fe: None or the deformable parts' FEModel, fe_parts [(pid, title)] its
+    parts (they follow ``parts`` in the file);
+    part_types: {pid: LS-DYNA material type}; walls: None or (plane_p [k, dim], plane_n
+    [k, dim], wall_number [k]) of the mirror planes, those with a wall number > 0 being
+    rigid walls whose force ``add`` is given; title: the deck's."""
 
     def __init__(self, out_dir, stem, x0, node_ids, part_index, parts, shells=None,
-                 states=None, walls=None, title=""):
+                 states=None, walls=None, title="", fe=None, fe_parts=(), part_types=None):
         self.Writer = _writer_class()
         self.out_dir = os.fspath(out_dir)
         self.stem = stem
         self.path = os.path.join(self.out_dir, f"{stem}.d3plot")
         self.title = _title(title)
         self.n = x0.shape[0]
-        self.parts = list(parts)
+        self.parts = list(parts) + (list(fe_parts) if fe is not None else [])
         index = {pid: k for k, (pid, _) in enumerate(self.parts)}
         order = np.argsort(np.asarray(node_ids, dtype=np.int64), kind="stable")
         self.sph_ids = np.asarray(node_ids, dtype=np.int64)[order]
-        if np.any(self.sph_ids[1:] == self.sph_ids[:-1]):
-            raise ValueError("d3plot: two particles share a node id")
         self.part_index = np.asarray(part_index, dtype=np.int64)[order]
-        nodes = [_pad3(np.asarray(x0)[order])]
+        nodes = [_pad3(np.asarray(x0)[order]).reshape(-1, 3)]
         ids = [self.sph_ids]
-        self.shells = None
-        if shells is not None:
-            X0, sids, cells, cell_part = shells
-            quads = np.asarray(cells, dtype=np.int64)[:, :4].copy()
-            keep = (quads >= 0).sum(axis=1) >= 3      # faces; a 2D run's edges have none
-            quads = quads[keep]
-            if quads.shape[0]:
-                # a triangle is a quad with its last node repeated, as LS-DYNA stores it
-                last = np.where(quads[:, 3] < 0, quads[:, 2], quads[:, 3])
-                quads[:, 3] = last
-                self.shells = (quads + self.n,
-                               np.array([index[int(p)] for p in np.asarray(cell_part)[keep]]))
-                nodes.append(_pad3(X0))
-                ids.append(np.asarray(sids, dtype=np.int64))
+        self.rigid = self._rigid(shells, index, nodes, ids)
+        self.fe = None
+        if fe is not None:
+            self.fe = _Deformable(fe, sum(x.shape[0] for x in nodes), index,
+                                  [p for p, _ in fe_parts])
+            nodes.append(fe.x0)
+            ids.append(fe.node_ids)
         self.x0 = np.concatenate(nodes).astype(np.float64)
         self.node_ids = np.concatenate(ids)
+        if np.unique(self.node_ids).size != self.node_ids.size:
+            raise ValueError("d3plot: two nodes share a node id")
+        types = dict(part_types or {})
+        rigid_pids = set(int(p) for p in shells[3]) if shells is not None else set()
+        self.types = np.array([RIGID_TYPE if int(p) in rigid_pids else types.get(int(p), 0)
+                               for p, _ in self.parts], dtype=np.int32)
         self.walls = None
         if walls is not None and (np.asarray(walls[2]) > 0).any():
             p, nrm, number = (np.asarray(w) for w in walls)
@@ -187,6 +333,24 @@ class D3plotSeries:
             self.walls = (rigid, _pad3(nrm[rigid]), _pad3(p[rigid]) + _pad3(nrm[rigid]))
         self.states = int(states or 0)
         self._clean(states is not None)
+
+    def _rigid(self, shells, index, nodes, ids):
+        """(cells [C, 4] into the file's nodes, part index [C]) of the rigid surfaces, their
+        nodes appended to ``nodes``/``ids``; None without faces."""
+        if shells is None:
+            return None
+        X0, sids, cells, cell_part = shells
+        quads = np.asarray(cells, dtype=np.int64)[:, :4].copy()
+        keep = (quads >= 0).sum(axis=1) >= 3      # faces; a 2D run's edges have none
+        quads = quads[keep]
+        if not quads.shape[0]:
+            return None
+        # a triangle is a quad with its last node repeated, as LS-DYNA stores it
+        quads[:, 3] = np.where(quads[:, 3] < 0, quads[:, 2], quads[:, 3])
+        base = sum(x.shape[0] for x in nodes)
+        nodes.append(_pad3(X0))
+        ids.append(np.asarray(sids, dtype=np.int64))
+        return (quads + base, np.array([index[int(p)] for p in np.asarray(cell_part)[keep]]))
 
     def _clean(self, restart):
         os.makedirs(self.out_dir, exist_ok=True)
@@ -208,12 +372,13 @@ class D3plotSeries:
         return rows
 
     def add(self, time, x, point_data, part_rows, energies, shell_x=None, shell_v=None,
-            wall_forces=None):
+            wall_forces=None, fe=None):
         """One state. x [N, dim] positions and point_data as for the VTU (with node_id), in
         the engine's current order; part_rows: MATSUM's rows per part (t, pid, ke, ie, mx,
-        my, mz, mass); energies: (kinetic, internal, total); shell_x, shell_v: the rigid
-        nodes' positions and velocities; wall_forces: [(plane index, force [3])] of the
-        rigid walls (Report.wall_forces), when the series has walls."""
+        my, mz, mass) of the SPH and rigid parts; energies: (kinetic, internal, total);
+        shell_x, shell_v: the rigid nodes' positions and velocities; wall_forces: [(plane
+        index, force [3])] of the rigid walls (Report.wall_forces), when the series has
+        walls; fe: the FEModel the series was made with, at this state."""
         rows = self._rows(point_data)
         pd = {k: np.asarray(v)[rows] for k, v in point_data.items()
               if np.ndim(v) and np.shape(v)[0] == self.n}
@@ -221,38 +386,87 @@ class D3plotSeries:
         w.header.title = self.title
         w.header.version = VERSION
         self._geometry(w.arrays)
-        self._nodes(w.arrays, np.asarray(x)[rows], pd, shell_x, shell_v)
-        self._particles(w.arrays, pd)
-        self._globals(w.arrays, time, part_rows, energies, wall_forces)
+        self._nodes(w.arrays, np.asarray(x)[rows], pd, shell_x, shell_v, fe)
+        if self.n:
+            self._particles(w.arrays, pd)
+        if self.fe is not None:
+            self._elements(w.arrays, fe)
+        self._globals(w.arrays, time, part_rows, energies, wall_forces, fe)
         return self._write(w)
 
     def _geometry(self, a):
         _, A = _lasso()
         a[A.node_coordinates] = self.x0
         a[A.node_ids] = self.node_ids
-        a[A.sph_node_indexes] = np.arange(self.n)
-        a[A.sph_node_material_index] = self.part_index
+        if self.n:
+            a[A.sph_node_indexes] = np.arange(self.n)
+            a[A.sph_node_material_index] = self.part_index
         pids = np.array([p for p, _ in self.parts], dtype=np.int64)
         a[A.part_ids] = pids
         a[A.part_ids_unordered] = pids
         a[A.part_ids_cross_references] = np.arange(1, pids.size + 1)
         a[A.part_titles_ids] = pids
         a[A.part_titles] = np.array([t.encode("utf-8", "replace")[:72] for _, t in self.parts])
-        if self.shells is not None:
-            a[A.element_shell_node_indexes] = self.shells[0]
-            a[A.element_shell_part_indexes] = self.shells[1]
-            a[A.element_shell_ids] = np.arange(1, self.shells[0].shape[0] + 1)
+        shells = [c for c in (self.rigid, self.fe and self.fe.shells) if c]
+        if shells:
+            a[A.element_shell_node_indexes] = np.concatenate([c[0] for c in shells])
+            a[A.element_shell_part_indexes] = np.concatenate([c[1] for c in shells])
+            a[A.element_shell_ids] = self._shell_ids()
+        if self.fe is not None and self.fe.solids is not None:
+            a[A.element_solid_node_indexes] = self.fe.solids[0]
+            a[A.element_solid_part_indexes] = self.fe.solids[1]
+            a[A.element_solid_ids] = self.fe.solids[2]
+        if self.rigid is not None and self.fe is not None and self.fe.shells is not None:
+            # the material types tell a reader which shells (rigid) have no state data
+            # (4-byte words: lasso packs the array as it is)
+            a[A.part_material_type] = self.types
 
-    def _nodes(self, a, x, pd, shell_x, shell_v):
+    def _shell_ids(self):
+        """The deformable shells keep the deck's element ids; the rigid surfaces' faces
+        (not always the deck's elements: a rigid solid part is drawn by its faces) are
+        numbered after the largest of them."""
+        fe = self.fe.shells[2] if self.fe is not None and self.fe.shells is not None \
+            else np.zeros(0, np.int64)
+        n = self.rigid[0].shape[0] if self.rigid is not None else 0
+        return np.concatenate([int(fe.max(initial=0)) + np.arange(1, n + 1), fe])
+
+    def _nodes(self, a, x, pd, shell_x, shell_v, fe):
         _, A = _lasso()
-        pos, vel, acc = _pad3(x), _pad3(pd["velocity"]), _pad3(pd["acceleration"])
-        if self.shells is not None:
-            pos = np.concatenate([pos, _pad3(shell_x)])
-            vel = np.concatenate([vel, _pad3(shell_v)])
-            acc = np.concatenate([acc, np.zeros((shell_x.shape[0], 3))])
-        a[A.node_displacement] = pos[None]    # d3plot's "displacement" holds the coordinates
-        a[A.node_velocity] = vel[None]
-        a[A.node_acceleration] = acc[None]
+        pos = [_pad3(x).reshape(-1, 3)]
+        vel = [_pad3(pd["velocity"]).reshape(-1, 3) if self.n else np.zeros((0, 3))]
+        acc = [_pad3(pd["acceleration"]).reshape(-1, 3) if self.n else np.zeros((0, 3))]
+        if self.rigid is not None:
+            pos.append(_pad3(shell_x))
+            vel.append(_pad3(shell_v))
+            acc.append(np.zeros((shell_x.shape[0], 3)))
+        if self.fe is not None:
+            pos.append(fe.x)
+            vel.append(fe.v)
+            acc.append(fe.a)
+        # d3plot's "displacement" holds the coordinates
+        a[A.node_displacement] = np.concatenate(pos)[None]
+        a[A.node_velocity] = np.concatenate(vel)[None]
+        a[A.node_acceleration] = np.concatenate(acc)[None]
+
+    def _elements(self, a, fe):
+        """The deformable shells' and solids' state, and every element's deletion flag
+        (1 in use, 0 eroded; the rigid faces are never deleted)."""
+        _, A = _lasso()
+        alive = np.ones(self.rigid[0].shape[0] if self.rigid is not None else 0)
+        if self.fe.shells is not None:
+            stress, eps, thick, energy, on = self.fe.shell_state(fe)
+            a[A.element_shell_stress] = stress[None]
+            a[A.element_shell_effective_plastic_strain] = eps[None]
+            a[A.element_shell_thickness] = thick[None]
+            a[A.element_shell_internal_energy] = energy[None]
+            alive = np.concatenate([alive, on])
+        if alive.size:
+            a[A.element_shell_is_alive] = alive[None].astype(float)
+        if self.fe.solids is not None:
+            stress, eps, on = self.fe.solid_state(fe)
+            a[A.element_solid_stress] = stress[None]
+            a[A.element_solid_effective_plastic_strain] = eps[None]
+            a[A.element_solid_is_alive] = on[None].astype(float)
 
     def _particles(self, a, pd):
         _, A = _lasso()
@@ -276,7 +490,7 @@ class D3plotSeries:
         a[A.sph_strainrate] = pd["strain_rate"][None]
         a[A.sph_mass] = pd["mass"][None]
 
-    def _globals(self, a, time, part_rows, energies, wall_forces):
+    def _globals(self, a, time, part_rows, energies, wall_forces, fe):
         _, A = _lasso()
         a[A.global_timesteps] = np.array([time])
         ke, ie, total = energies
@@ -284,14 +498,19 @@ class D3plotSeries:
         a[A.global_internal_energy] = np.array([ie])
         a[A.global_total_energy] = np.array([total])
         rows = np.array([r[2:] for r in part_rows], dtype=float).reshape(-1, 6)
+        # as LS-DYNA: the parts' hourglass energies (a particle has none) before the walls
+        hg = np.zeros(rows.shape[0])
+        if self.fe is not None:
+            fe_rows = self.fe.part_rows(fe)
+            rows = np.concatenate([rows, fe_rows[:, :6]])
+            hg = np.concatenate([hg, fe_rows[:, 6]])
         mass = rows[:, 5]
         a[A.global_velocity] = (rows[:, 2:5].sum(axis=0) / max(mass.sum(), 1e-300))[None]
         a[A.part_kinetic_energy] = rows[None, :, 0]
         a[A.part_internal_energy] = rows[None, :, 1]
         a[A.part_mass] = mass[None]
         a[A.part_velocity] = (rows[:, 2:5] / np.maximum(mass, 1e-300)[:, None])[None]
-        # as LS-DYNA: the parts' hourglass energies (a particle has none) before the walls
-        a[A.part_hourglass_energy] = np.zeros((1, len(self.parts)))
+        a[A.part_hourglass_energy] = hg[None]
         if self.walls is not None:
             planes, nrm, where = self.walls
             force = dict((int(k), np.asarray(f, dtype=float)) for k, f in wall_forces)

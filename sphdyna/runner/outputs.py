@@ -131,9 +131,12 @@ class Outputs:
         shells = (struct.X0, struct.node_ids, struct.cells, struct.cell_part) \
             if struct is not None and struct.cells is not None else None
         walls = (cfg.walls.plane_p, cfg.walls.plane_n, cfg.walls.wall_number)
+        # (a checkpoint of an older run has no material types: its rigid parts' are known)
         return D3plotSeries(self.out_dir, self.stem, st.x0, st.nid, st.part, parts,
                             shells=shells, walls=walls, title=cfg.title,
-                            states=resume.get("d3plot_states", 0) if resume else None)
+                            states=resume.get("d3plot_states", 0) if resume else None,
+                            fe=st.fe, fe_parts=list(cfg.fe_titles),
+                            part_types=dict(cfg.part_types))
 
     @property
     def states(self):
@@ -200,7 +203,8 @@ class Outputs:
                                       row["total_energy"]),
                                      shell_x=struct.x if struct is not None else None,
                                      shell_v=struct.vel if struct is not None else None,
-                                     wall_forces=rep.wall_forces() if self.d3.walls else None))
+                                     wall_forces=rep.wall_forces() if self.d3.walls else None,
+                                     fe=st.fe))
         self.schedule["states"] += 1
         if self.record is not None:
             self.record.progress(sim, self.states)
@@ -256,14 +260,16 @@ _FE_CELLS = ("stress_mid", "stress_top", "stress_bottom", "von_mises", "eps_p", 
 def structure_state(st, dim):
     """(points, point data, cells, cell data) of the structures' surfaces series: the rigid
     parts' surface polygons and the deformable parts' shells (quads, triangles) and
-    hexahedra over one list of points, rigid nodes first; the deformable parts' cell arrays
-    are NaN on the rigid cells."""
-    xs, vel, disp, cells, part, per = [], [], [], [], [], {k: [] for k in _FE_CELLS}
+    hexahedra over one list of points, rigid nodes first, with their node ids; the
+    deformable parts' cell arrays are NaN on the rigid cells."""
+    xs, vel, disp, ids, cells, part = [], [], [], [], [], []
+    per = {k: [] for k in _FE_CELLS}
     struct, fe = st.structures, st.fe
     if struct is not None:
         xs.append(struct.x)
         vel.append(struct.vel)
         disp.append(struct.x - struct.X0)
+        ids.append(struct.node_ids)
         cells.append(np.asarray(struct.cells, dtype=np.int64))
         part.append(struct.cell_part)
         if fe is not None:
@@ -276,6 +282,7 @@ def structure_state(st, dim):
         xs.append(out["x"])
         vel.append(out["velocity"])
         disp.append(out["displacement"])
+        ids.append(out["node_ids"])
         for c in out["cells"].values():
             cells.append(np.asarray(c["conn"] + base, dtype=np.int64))
             part.append(c["pid"])
@@ -289,8 +296,11 @@ def structure_state(st, dim):
     if fe is not None:
         cell_data.update({("effective_plastic_strain" if k == "eps_p" else k):
                           np.concatenate(v) for k, v in per.items()})
+    # the deck's node ids: a node of a rigid part and of a deformable part is a point of
+    # each (the rigid parts' points first)
     point_data = {"velocity": np.concatenate(vel)[:, :dim],
-                  "displacement": np.concatenate(disp)[:, :dim]}
+                  "displacement": np.concatenate(disp)[:, :dim],
+                  "node_id": np.concatenate(ids).astype(np.int64)}
     return (x[:, :dim] if dim == 2 else x), point_data, cell, cell_data
 
 
