@@ -1,7 +1,9 @@
 """d3plot for LS-PrePost: the files written with --format vtu,d3plot read back with
 lasso-python's own reader, every array against the VTU state of the same cycle, node by node
 (the engine re-sorts its particles; d3plot holds single precision, so to float32 rounding),
-the layout against LS-DYNA's own d3plot of a public deck, and the option's refusals."""
+the layout against LS-DYNA's own d3plot of a public deck, the deformable parts' shells and
+solids against their deck and the surfaces VTU (connectivity, layer stresses, erosion, part
+energies against glstat), and the option's refusals."""
 import csv
 import os
 import subprocess
@@ -364,3 +366,270 @@ def test_vtu_states_carry_component_names_and_part_titles(blocks):
     assert sorted(m.field_data) == names
     np.testing.assert_array_equal(vtk_to_numpy(vel), m.point_data["velocity"])
     assert 'compressor="vtkZLibDataCompressor"' in open(states[-1][1]).read(400)
+
+
+# ---- deformable parts: shells and solids -------------------------------------------------
+
+DECKS = os.path.join(HERE, "decks")
+
+
+def _deck_cards(path, keyword, width):
+    """The rows of the deck's ``keyword`` cards as numbers (the test decks' columns are
+    blank-separated), ``width`` fields each."""
+    rows, inside = [], False
+    for line in open(path):
+        if line.startswith("*"):
+            inside = line.strip() == keyword
+            continue
+        if inside and not line.startswith("$") and line.strip():
+            rows.append([float(v) for v in line.split()[:width]])
+    return np.array(rows)
+
+
+def _variant(tmp_path, name, changes, extra=""):
+    """A copy of tests/decks/NAME with each (old, new) replaced and ``extra`` cards added."""
+    text = open(os.path.join(DECKS, name)).read()
+    for old, new in changes:
+        assert old in text, old
+        text = text.replace(old, new)
+    path = tmp_path / name
+    path.write_text(text.replace("*END", extra + "*END"))
+    return path
+
+
+def _surface_rows(ids, m):
+    """The surfaces VTU's points of node ``ids`` among its deformable points (the rigid
+    parts' come first, and a node of both is a point of each)."""
+    nid = m.point_data["node_id"]
+    return _rows_by_id(ids, nid[-len(ids):]) + (len(nid) - len(ids))
+
+
+# the plate of fe_contact_plate.k in *MAT_024 with FAIL 5e-4 (SIGY 1 MPa): the water erodes
+# 14 of its 36 shells
+FAIL_PLATE = [("*MAT_ELASTIC\n         2      7850     2e+11       0.3\n",
+               "*MAT_PIECEWISE_LINEAR_PLASTICITY\n         2      7850     2e+11       0.3"
+               "     1e+06       0.0    0.0005\n")]
+
+
+@pytest.fixture(scope="module", params=["elastic", "failing"])
+def plate(request, tmp_path_factory):
+    """fe_contact_plate.k (water on a free Belytschko-Tsay plate, NIP 2), states every
+    0.5 ms: elastic as written, and with FAIL."""
+    d = tmp_path_factory.mktemp("plate")
+    deck = _variant(d, "fe_contact_plate.k", FAIL_PLATE if request.param == "failing" else [],
+                    "*DATABASE_BINARY_D3PLOT\n    0.0005\n")
+    r = sphdyna("run", deck, "--out", d / "o", "--format", "vtu,d3plot")
+    assert r.returncode == 0, r.stderr
+    return deck, d / "o", request.param
+
+
+def test_shells_are_the_decks_with_their_vtu_state(plate):
+    """The plate's nodes and shells as the deck gives them, beside the particles; each
+    state's nodes, layer stresses (NIP 2: mid the points' mean, inner and outer the two
+    points), plastic strain, thickness and deletion flags those of the surfaces VTU of
+    the same cycle, node by node; the particles still those of the particles' VTU."""
+    deck, out, kind = plate
+    a = lasso.D3plot(str(out / "fe_contact_plate.d3plot")).arrays
+    nodes = _deck_cards(deck, "*NODE", 4)
+    shells = _deck_cards(deck, "*ELEMENT_SHELL", 6).astype(np.int64)
+    ids = a[A.node_ids]
+    nsph = a[A.sph_node_indexes].size
+    assert nsph == 32 and ids.size == 32 + 49
+    np.testing.assert_array_equal(ids[nsph:], np.sort(nodes[:, 0]).astype(np.int64))
+    _close(a[A.node_coordinates][nsph:], nodes[np.argsort(nodes[:, 0]), 1:])
+    np.testing.assert_array_equal(ids[a[A.element_shell_node_indexes]], shells[:, 2:])
+    np.testing.assert_array_equal(a[A.element_shell_ids], shells[:, 0])
+    np.testing.assert_array_equal(a[A.part_ids][a[A.element_shell_part_indexes]], shells[:, 1])
+    assert [t.decode().strip() for t in a[A.part_titles]] == ["water", "plate"]
+    surf = read_pvd(out / "fe_contact_plate_surfaces.pvd")
+    sph = read_pvd(out / "fe_contact_plate.pvd")
+    assert len(surf) == len(sph) == len(a[A.global_timesteps]) == 5
+    orders = []
+    for k, ((t, path), (_, spath)) in enumerate(zip(surf, sph)):
+        m, ms = meshio.read(path), meshio.read(spath)
+        orders.append(ms.point_data["node_id"])
+        assert a[A.global_timesteps][k] == pytest.approx(t, rel=1e-7)
+        r = _surface_rows(ids[nsph:], m)
+        _close(a[A.node_displacement][k][nsph:], m.points[r])
+        _close(a[A.node_velocity][k][nsph:], m.point_data["velocity"][r])
+        rs = _rows_by_id(ids[:nsph], ms.point_data["node_id"])
+        _close(a[A.node_displacement][k][:nsph], ms.points[rs])
+        cd = {name: v[0] for name, v in m.cell_data.items()}    # one block: the quads
+        s = a[A.element_shell_stress][k]
+        scale = max(np.abs(cd["stress_top"]).max(), np.abs(cd["stress_bottom"]).max(), 1.0)
+        for layer, name in enumerate(("stress_mid", "stress_bottom", "stress_top")):
+            _close(s[:, layer], cd[name], scale=scale)
+        eps = a[A.element_shell_effective_plastic_strain][k]
+        _close(eps.max(axis=1), cd["effective_plastic_strain"])
+        _close(a[A.element_shell_thickness][k], cd["thickness"])
+        np.testing.assert_array_equal(a[A.element_shell_is_alive][k], ~cd["eroded"].astype(bool))
+    # the grid re-sorted the particles: the file's order is not the engine's
+    assert any(not np.array_equal(o, orders[0]) for o in orders[1:])
+    # the water has hit the plate: its shells are stressed, and the failing plate erodes
+    assert np.abs(a[A.element_shell_stress][-1]).max() > 1e5
+    dead = (a[A.element_shell_is_alive] == 0).sum(axis=1)
+    if kind == "failing":
+        assert dead[0] == 0 and dead[-1] >= 10 and np.all(np.diff(dead) >= 0)
+        # an eroded shell has reached FAIL at both of its points
+        gone = a[A.element_shell_is_alive][-1] == 0
+        assert a[A.element_shell_effective_plastic_strain][-1][gone][:, 1:].min() >= 5e-4
+    else:
+        assert not dead.any()
+
+
+def test_part_energies_of_the_shells(plate):
+    """The plate's part globals: its mass rho t A, its internal energy the glstat's less
+    the particles' (and the shells' energy densities times their volume sum to it), the
+    parts' kinetic energies glstat's, the hourglass energy glstat's."""
+    deck, out, _ = plate
+    a = lasso.D3plot(str(out / "fe_contact_plate.d3plot")).arrays
+    gl = _glstat(out / "fe_contact_plate_glstat.csv")
+    conn = a[A.element_shell_node_indexes]
+    np.testing.assert_allclose(a[A.part_mass][:, 1], 7850.0 * 0.002 * 0.1 * 0.1, rtol=1e-6)
+    for k, t in enumerate(a[A.global_timesteps]):
+        row = next(r for r in gl if float(r["time"]) == pytest.approx(float(t), rel=1e-6))
+        ie_sph = a[A.sph_internal_energy][k].sum()
+        ie = float(row["internal_energy"]) - ie_sph
+        scale = max(float(row["kinetic_energy"]), 1e-9)
+        assert a[A.part_internal_energy][k, 1] == pytest.approx(ie, abs=1e-6 * scale)
+        x = a[A.node_displacement][k]
+        area = 0.5 * np.linalg.norm(np.cross(x[conn[:, 2]] - x[conn[:, 0]],
+                                             x[conn[:, 3]] - x[conn[:, 1]]), axis=1)
+        # the energy density of each shell (eroded ones keep the energy they had) times its
+        # volume: the part's internal energy
+        assert (a[A.element_shell_internal_energy][k] * area
+                * a[A.element_shell_thickness][k]).sum() == pytest.approx(
+                    ie, rel=1e-5, abs=1e-6 * scale)
+        assert a[A.part_kinetic_energy][k].sum() == pytest.approx(
+            float(row["kinetic_energy"]), rel=1e-6)
+        assert a[A.part_hourglass_energy][k, 1] == pytest.approx(
+            float(row["hourglass_energy"]), rel=1e-5, abs=1e-9 * scale)
+        assert a[A.part_hourglass_energy][k, 0] == 0.0
+    # the water's momentum went into the plate
+    assert a[A.part_velocity][-1, 1, 2] < -0.1
+
+
+# fe_bar.k's last two hexahedra as a pentahedron and a tetrahedron, written as LS-DYNA
+# writes them (N5 N5 N6 N6; N4 N4 N4 N4 N4)
+DEGENERATE = [
+    ("      39       7    1153    1154    1155    1156    1157    1158    1159    1160\n",
+     "      39       7    1153    1154    1155    1156    1157    1157    1160    1160\n"),
+    ("      40       7    1157    1158    1159    1160    1161    1162    1163    1164\n",
+     "      40       7    1157    1158    1160    1161    1161    1161    1161    1161\n")]
+
+
+def test_solids_are_the_decks_with_their_vtu_state(tmp_path):
+    """fe_bar.k (hexahedra alone, no particle) with a pentahedron and a tetrahedron: the
+    solids' rows as the deck writes them, their ids and part, each state's stress and plastic
+    strain those of the surfaces VTU's hexahedra, no deletion."""
+    deck = _variant(tmp_path, "fe_bar.k", DEGENERATE)
+    r = sphdyna("run", deck, "--out", tmp_path / "o", "--format", "vtu,d3plot",
+                "--end-time", "3e-4")
+    assert r.returncode == 0, r.stderr
+    a = lasso.D3plot(str(tmp_path / "o" / "fe_bar.d3plot")).arrays
+    solids = _deck_cards(deck, "*ELEMENT_SOLID", 10).astype(np.int64)
+    ids = a[A.node_ids]
+    assert A.sph_node_indexes not in a
+    np.testing.assert_array_equal(ids, np.unique(solids[:, 2:]))
+    np.testing.assert_array_equal(ids[a[A.element_solid_node_indexes]], solids[:, 2:])
+    np.testing.assert_array_equal(a[A.element_solid_ids], solids[:, 0])
+    np.testing.assert_array_equal(a[A.part_ids], [7])
+    assert not a[A.element_solid_part_indexes].any()
+    surf = read_pvd(tmp_path / "o" / "fe_bar_surfaces.pvd")
+    assert len(surf) == len(a[A.global_timesteps]) == 2
+    for k, (t, path) in enumerate(surf):
+        m = meshio.read(path)
+        r = _surface_rows(ids, m)
+        _close(a[A.node_displacement][k], m.points[r])
+        _close(a[A.node_velocity][k], m.point_data["velocity"][r])
+        hexa = [i for i, c in enumerate(m.cells) if c.type == "hexahedron"]
+        assert len(hexa) == 1 and len(m.cells[hexa[0]].data) == 40
+        s = a[A.element_solid_stress][k][:, 0]
+        _close(s, m.cell_data["stress_mid"][hexa[0]],
+               scale=max(np.abs(m.cell_data["stress_mid"][hexa[0]]).max(), 1.0))
+        _close(a[A.element_solid_effective_plastic_strain][k][:, 0],
+               m.cell_data["effective_plastic_strain"][hexa[0]])
+        assert a[A.element_solid_is_alive][k].all()
+    # the bar is in its axial mode: stressed along x
+    assert np.abs(a[A.element_solid_stress][-1][:, 0, 0]).max() > 1e6
+
+
+def test_rigid_and_deformable_shells_together(tmp_path):
+    """rotor_bird.k's Hughes-Liu blade (NIP 5) beside its rigid hub, the hub on nodes of
+    its own: the material types mark the hub rigid (LS-DYNA's 20), so its shell has no
+    state data and the blade's has; the blade keeps its deck id, the hub's face is
+    numbered after it."""
+    deck = _variant(tmp_path, "rotor_bird.k", [
+        ("       2       2       5       1       2       6\n",
+         "       2       2       5       7       8       6\n"),
+        ("       6           -0.05             0.1             0.1\n",
+         "       6           -0.05             0.1             0.1\n"
+         "       7            0.05            -0.1             0.1\n"
+         "       8            0.05             0.1             0.1\n")])
+    r = sphdyna("run", deck, "--out", tmp_path / "o", "--format", "vtu,d3plot")
+    assert r.returncode == 0, r.stderr
+    plot = lasso.D3plot(str(tmp_path / "o" / "rotor_bird.d3plot"))
+    a = plot.arrays
+    np.testing.assert_array_equal(a[A.part_ids], [101, 2, 1])
+    np.testing.assert_array_equal(a[A.part_material_type], [9, 20, 24])
+    assert plot.header.raw_header["ndim"] == 5
+    ids = a[A.node_ids]
+    np.testing.assert_array_equal(ids[a[A.element_shell_node_indexes]],
+                                  [[5, 7, 8, 6], [1, 4, 3, 2]])
+    np.testing.assert_array_equal(a[A.element_shell_ids], [2, 1])
+    assert a[A.element_shell_stress].shape == (2, 1, 3, 6)
+    assert a[A.element_shell_is_alive].shape == (2, 2) and a[A.element_shell_is_alive].all()
+    _close(a[A.element_shell_thickness], 0.003)
+    surf = meshio.read(read_pvd(tmp_path / "o" / "rotor_bird_surfaces.pvd")[-1][1])
+    nsph = a[A.sph_node_indexes].size
+    np.testing.assert_array_equal(ids[nsph:], surf.point_data["node_id"])
+    _close(a[A.node_displacement][-1][nsph:], surf.points)
+
+
+def test_a_node_of_a_rigid_and_a_deformable_part_is_refused(tmp_path):
+    """rotor_bird.k as written: the blade's root nodes 1 and 2 are also the hub's, and the
+    hub turns without them; a d3plot holds one node per id: one line, nothing written."""
+    r = sphdyna("run", os.path.join(DECKS, "rotor_bird.k"), "--out", tmp_path / "o",
+                "--format", "vtu,d3plot")
+    assert r.returncode == 2, r.stderr
+    assert ("--format d3plot: node 1 is a node of rigid part 2 and of deformable part 1"
+            in r.stderr), r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1 and "Traceback" not in r.stderr
+    assert not (tmp_path / "o").exists()
+
+
+@pytest.mark.parametrize("nip, mid", [(3, [1]), (4, [1, 2]), (5, [2])])
+def test_shell_layers_are_lsdyna_mid_inner_outer(nip, mid):
+    """MAXINT 3 from NIP points (bottom to top): the middle point, or the mean of the two
+    middle points for an even NIP, then the first and the last; in an element whose frame is
+    the global axes the frame stresses (xx, yy, xy) land in Voigt xx, yy, xy, the
+    transverse shear Q / t in yz and zx."""
+    from sphdyna.engine.fe import shell
+    from sphdyna.io.d3plot import _shell_layers
+    x = np.array([[0.0, 0, 0], [2, 0, 0], [2, 1, 0], [0, 1, 0]])
+    el = shell.ShellSet.build([[0, 1, 2, 3]], [0.01], [shell.elastic(2e11, 0.3, 7850.0)],
+                              nip=nip)
+    el.sig[0] = np.arange(3 * nip, dtype=float).reshape(nip, 3) * 1e6
+    el.epsp[0] = np.arange(nip) * 0.01
+    el.qs[0] = [3e3, 5e3]                     # N/m: Q / t = 3e5, 5e5 Pa
+    el.eint[0] = 4.0
+    stress, eps, thick, energy, alive = _shell_layers(el, x)
+    want = [el.sig[0, mid].mean(axis=0), el.sig[0, 0], el.sig[0, -1]]
+    for k in range(3):
+        np.testing.assert_allclose(stress[0, k], [want[k][0], want[k][1], 0.0, want[k][2],
+                                                  5e5, 3e5], rtol=1e-12)
+    np.testing.assert_allclose(eps[0], [0.01 * np.mean(mid), 0.0, 0.01 * (nip - 1)])
+    assert thick[0] == 0.01 and alive[0]
+    assert energy[0] == pytest.approx(4.0 / (2.0 * 0.01), rel=1e-12)   # per unit volume
+
+
+def test_solid_rows_as_the_deck_writes_them():
+    """deck_solids undoes hexa.collapse: a tetrahedron is written N1 N2 N3 N4 N4 N4 N4 N4
+    again, a pentahedron and a hexahedron stay as they are."""
+    from sphdyna.engine.fe import hexa
+    from sphdyna.io.d3plot import deck_solids
+    rows = np.array([[0, 1, 2, 3, 4, 5, 6, 7], [0, 1, 2, 3, 4, 4, 5, 5],
+                     [0, 1, 2, 3, 3, 3, 3, 3]])
+    run = hexa.collapse(rows)
+    assert list(run[2]) == [0, 1, 2, 2, 3, 3, 3, 3]
+    np.testing.assert_array_equal(deck_solids(run), rows)
