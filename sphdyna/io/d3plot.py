@@ -1,18 +1,46 @@
 """LS-DYNA d3plot files for LS-PrePost, written through lasso-python's D3plot writer.
 
-The family is DIR/<stem>.d3plot (the geometry: the deck's title, SPH particles as nodes with
-their part, the rigid parts' surfaces as shells, the part titles) and one file per state,
-DIR/<stem>.d3plot01, 02, ... (LS-DYNA's naming; a reader finds them by the digits). Each
-state holds the nodes' current coordinates, velocity and acceleration, the particles' h (as
-the SPH radius), density, pressure, stress, effective plastic strain, internal energy,
-neighbour count, strain rate, mass and deletion flag, the global energies, each part's mass,
-energies and velocity, and each rigid wall's force and position. A state is written to a
+The family is DIR/<stem>.d3plot (the geometry: the deck's title; the SPH particles as nodes
+with their part; the rigid parts' surfaces as shells; the deformable parts' nodes with their
+ids, shells and solids with the deck's connectivity and element ids; the part titles) and
+one file per state, DIR/<stem>.d3plot01, 02, ... (LS-DYNA's naming; a reader finds them by
+the digits). Each state holds the nodes' current coordinates, velocity and acceleration,
+the particles' h (as the SPH radius), density, pressure, stress, effective plastic strain,
+internal energy, neighbour count, strain rate, mass and deletion flag, the deformable
+elements' state (below), the global energies, each part's mass, energies, velocity and
+hourglass energy, and each rigid wall's force and position. A state is written to a
 temporary name and renamed, so a reader never sees half of one.
 
 The particles are nodes in ascending node id, in the geometry and in every state: the
 engine re-sorts its rows by grid cell at each neighbour-list rebuild, so each state's rows are
 put back in the geometry's order by node id (and a restarted run, whose rows are in yet
-another order, writes the same order). The rigid parts' nodes keep their own order.
+another order, writes the same order). The rigid parts' nodes, then the deformable parts'
+(ascending id), follow them in their own order.
+
+The deformable parts (engine/fe), as LS-DYNA writes them with its defaults
+(*DATABASE_EXTENT_BINARY MAXINT 3, CMPFLG 0, NINTSLD 1):
+- a shell: a quadrilateral, or a triangle with its third node repeated; at three layers,
+  the mid-surface (the middle point, or the mean of the two middle points for an even
+  NIP), the inner and the outer surface (the first and the last point through the
+  thickness), the stress in global axes (xx yy zz xy yz zx, the transverse shear Q / t at
+  each layer) and the effective plastic strain; the thickness and the internal energy
+  density (the element's internal energy per unit volume, over its area times thickness
+  at the state). The force and moment resultants (IOSHL(3)) are not written;
+- a solid: its 8 nodes as *ELEMENT_SOLID gives them, a pentahedron N1 N2 N3 N4 N5 N5 N6 N6
+  and a tetrahedron N1 N2 N3 N4 N4 N4 N4 N4 (LS-DYNA's degenerate forms); one stress and
+  effective plastic strain per element, the mean of its integration points;
+- every element's deletion flag (1 in use, 0 eroded: the engine erodes a shell once all
+  its points have failed, a solid at FS), as LS-DYNA writes it (MAXINT -10003); the rigid
+  surfaces' shells are never deleted;
+- a deformable part's mass, momentum and kinetic energy (rotary included) are its share of
+  its nodes' (each node's by the lumped corner masses of the part's elements there, so the
+  parts sum to the model's and glstat's), its internal and hourglass energy its elements'.
+With rigid and deformable shells together the material type section (each part's LS-DYNA
+material number, 20 for a rigid part) tells a reader that the rigid parts' shells have no
+state data, as LS-DYNA does. The rigid surfaces' faces are numbered after the deformable
+shells' largest id (a rigid solid part is drawn by its faces, which are no deck elements).
+A node of both a rigid and a deformable part (the two are separate nodes here, which move
+apart) cannot be one d3plot node: such a scene is refused (``refusal``) before the run.
 
 As LS-DYNA writes an SPH particle (checked against LS-DYNA R12.2.1's own d3plot of its 2D SPH
 unit test, tests/data/lsdyna_r12_sph_test):
