@@ -633,3 +633,27 @@ def test_solid_rows_as_the_deck_writes_them():
     run = hexa.collapse(rows)
     assert list(run[2]) == [0, 1, 2, 2, 3, 3, 3, 3]
     np.testing.assert_array_equal(deck_solids(run), rows)
+
+
+def test_a_restarted_fe_run_continues_the_family(plate, tmp_path):
+    """The plate run stopped at 1 ms and restarted to its end: the same d3plot states as
+    the uninterrupted run, bit for bit (the parts' mass shares are taken again from the
+    restarted model)."""
+    deck, straight, _ = plate
+    copy = tmp_path / deck.name
+    copy.write_text(deck.read_text())
+    out = tmp_path / "o"
+    r = sphdyna("run", copy, "--out", out, "--format", "vtu,d3plot", "--end-time", "0.001")
+    assert r.returncode == 0, r.stderr
+    r = sphdyna("run", copy, "--restart", out, "--format", "vtu,d3plot")
+    assert r.returncode == 0, r.stderr
+    got = lasso.D3plot(str(out / "fe_contact_plate.d3plot")).arrays
+    want = lasso.D3plot(str(straight / "fe_contact_plate.d3plot")).arrays
+    assert len(got[A.global_timesteps]) == 5
+    for name in (A.node_ids, A.element_shell_ids, A.element_shell_node_indexes,
+                 A.global_timesteps, A.node_displacement, A.node_velocity,
+                 A.element_shell_stress, A.element_shell_effective_plastic_strain,
+                 A.element_shell_thickness, A.element_shell_internal_energy,
+                 A.element_shell_is_alive, A.part_kinetic_energy, A.part_internal_energy,
+                 A.part_mass, A.part_hourglass_energy):
+        np.testing.assert_array_equal(got[name], want[name], err_msg=name)
