@@ -657,3 +657,27 @@ def test_a_restarted_fe_run_continues_the_family(plate, tmp_path):
                  A.element_shell_is_alive, A.part_kinetic_energy, A.part_internal_energy,
                  A.part_mass, A.part_hourglass_energy):
         np.testing.assert_array_equal(got[name], want[name], err_msg=name)
+
+
+def test_eroded_solids_are_deleted(tmp_path):
+    """fe_contact_block.k's slab in *MAT_024 (SIGY 1 MPa, FAIL 0.01): the water at 100 m/s
+    erodes 12 of its 16 hexahedra; each state's deletion flags are the surfaces VTU's
+    `eroded`, an eroded solid's plastic strain is at FAIL, and the flags never come back."""
+    deck = _variant(tmp_path, "fe_contact_block.k", [
+        ("*MAT_ELASTIC\n         2      7850     2e+11       0.3\n",
+         "*MAT_PIECEWISE_LINEAR_PLASTICITY\n         2      7850     2e+11       0.3"
+         "     1e+06       0.0      0.01\n")], "*DATABASE_BINARY_D3PLOT\n   0.00025\n")
+    r = sphdyna("run", deck, "--out", tmp_path / "o", "--format", "vtu,d3plot")
+    assert r.returncode == 0, r.stderr
+    a = lasso.D3plot(str(tmp_path / "o" / "fe_contact_block.d3plot")).arrays
+    alive = a[A.element_solid_is_alive]
+    surf = read_pvd(tmp_path / "o" / "fe_contact_block_surfaces.pvd")
+    assert len(surf) == alive.shape[0] == 5
+    for k, (_, path) in enumerate(surf):
+        m = meshio.read(path)
+        hexa = [i for i, c in enumerate(m.cells) if c.type == "hexahedron"][0]
+        np.testing.assert_array_equal(alive[k], ~m.cell_data["eroded"][hexa].astype(bool))
+    dead = (alive == 0).sum(axis=1)
+    assert dead[0] == 0 and dead[-1] == 12 and np.all(np.diff(dead) >= 0)
+    assert np.all(alive[1:] <= alive[:-1])
+    assert a[A.element_solid_effective_plastic_strain][-1][alive[-1] == 0].min() >= 0.01

@@ -30,8 +30,9 @@ The deformable parts (engine/fe), as LS-DYNA writes them with its defaults
   and a tetrahedron N1 N2 N3 N4 N4 N4 N4 N4 (LS-DYNA's degenerate forms); one stress and
   effective plastic strain per element, the mean of its integration points;
 - every element's deletion flag (1 in use, 0 eroded: the engine erodes a shell once all
-  its points have failed, a solid at FS), as LS-DYNA writes it (MAXINT -10003); the rigid
-  surfaces' shells are never deleted;
+  its points have failed, a solid at FS), as LS-DYNA writes it (MAXINT -10003; a reader
+  takes any flag but 0 as in use: LS-DYNA R12 wrote 2.0 for the live null shell of its
+  unit test); the rigid surfaces' shells are never deleted;
 - a deformable part's mass, momentum and kinetic energy (rotary included) are its share of
   its nodes' (each node's by the lumped corner masses of the part's elements there, so the
   parts sum to the model's and glstat's), its internal and hourglass energy its elements'.
