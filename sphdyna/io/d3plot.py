@@ -166,9 +166,6 @@ def _title(title):
     return (title or "").encode("ascii", "replace").decode("ascii")[:TITLE_CHARS]
 
 
-# the shell layers written, as LS-DYNA writes them by default (*DATABASE_EXTENT_BINARY MAXINT
-# 3): the mid-surface, the inner (bottom) surface and the outer (top) surface
-SHELL_LAYERS = ("mid", "inner", "outer")
 # LS-DYNA's material type of a rigid part: such a part's shells have no state data
 RIGID_TYPE = 20
 
@@ -237,7 +234,7 @@ class _Deformable:
     def __init__(self, fe, base, index, pids):
         self.pids = [int(p) for p in pids]
         row = {p: k for k, p in enumerate(self.pids)}
-        self.part = {}
+        self.part = []            # per block: each element's row in pids
         self.share = np.zeros((len(self.pids), fe.node_ids.size))
         sh, so = ([b for b in fe.blocks if b.kind == kind] for kind in ("shell", "solid"))
         self.shells = self._cells(sh, base, index, 4)
@@ -247,7 +244,7 @@ class _Deformable:
             corner = (el.mp[:, MRHO] * el.thickness * el.areas(fe.x0) / 4.0) \
                 if b.kind == "shell" else el.mass0 / 8.0
             rows = np.array([row[int(p)] for p in b.pid], dtype=np.int64)
-            self.part[id(b)] = rows
+            self.part.append(rows)
             np.add.at(self.share, (np.repeat(rows, el.conn.shape[1]), el.conn.ravel()),
                       np.repeat(corner, el.conn.shape[1]))
         total = self.share.sum(axis=0)
@@ -285,8 +282,8 @@ class _Deformable:
                     + fe.inertia * np.sum(fe.w * fe.w, axis=1))
         n = len(self.pids)
         ie, hg = np.zeros(n), np.zeros(n)
-        for b in fe.blocks:
-            el, rows = b.elements, self.part[id(b)]
+        for b, rows in zip(fe.blocks, self.part):
+            el = b.elements
             eint, ehg = (el.eint, el.ehg) if b.kind == "shell" else (el.e_int, el.e_hg)
             ie += np.bincount(rows, weights=eint, minlength=n)
             hg += np.bincount(rows, weights=ehg, minlength=n)
@@ -295,11 +292,13 @@ class _Deformable:
 
 
 def _shell_layers(el, x):
-    """One shell set's state in d3plot's terms. The mid-surface is the middle point, or the
-    mean of the two middle points for an even NIP (as LS-DYNA forms it), inner and outer the
-    first and last points (bottom to top); stresses in global axes (LS-DYNA's default,
-    CMPFLG 0), the transverse shear Q / t at every layer. The internal energy is a density,
-    per unit volume (the element's energy over its area times thickness now)."""
+    """One shell set's state in d3plot's terms, at the three layers LS-DYNA writes by
+    default (*DATABASE_EXTENT_BINARY MAXINT 3: mid, inner, outer). The mid-surface is the
+    middle point, or the mean of the two middle points for an even NIP (as LS-DYNA forms
+    it), inner and outer the first and last points (bottom to top); stresses in global axes
+    (LS-DYNA's default, CMPFLG 0), the transverse shear Q / t at every layer. The internal
+    energy is a density, per unit volume (the element's energy over its area times
+    thickness now)."""
     n = el.sig.shape[1]
     mid = [n // 2] if n % 2 else [n // 2 - 1, n // 2]
     layers = (el.sig[:, mid].mean(axis=1), el.sig[:, 0], el.sig[:, -1])
