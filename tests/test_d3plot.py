@@ -587,8 +587,9 @@ def test_rigid_and_deformable_shells_together(tmp_path):
 
 
 def test_a_node_of_a_rigid_and_a_deformable_part_is_refused(tmp_path):
-    """rotor_bird.k as written: the blade's root nodes 1 and 2 are also the hub's, and the
-    hub turns without them; a d3plot holds one node per id: one line, nothing written."""
+    """rotor_bird.k as written: the blade's root nodes 1 and 2 are also the hub's (two
+    copies here, at one place: the hub carries the blade's); a d3plot holds one node per
+    id and the writer does not merge them: one line, nothing written."""
     r = sphdyna("run", os.path.join(DECKS, "rotor_bird.k"), "--out", tmp_path / "o",
                 "--format", "vtu,d3plot")
     assert r.returncode == 2, r.stderr

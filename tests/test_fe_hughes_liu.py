@@ -325,13 +325,16 @@ BIRD = os.path.join(os.path.dirname(__file__), "data", "lsdyna_bird_strike", "bi
 @pytest.mark.slow
 def test_lsdyna_bird_strike_deck_runs_to_its_end_with_its_energy(tmp_path):
     """LS-DYNA's SPH bird-strike example (tests/data/lsdyna_bird_strike: a spinning ELFORM 11
-    blade of *MAT_024, a water bird of SPH particles, contact, a rigid hub) run as a user
-    runs it: it reaches ENDTIM 1 ms in 1244 cycles; the energy ratio stays 1 within 1e-3
-    until the first particle leaves the SPH box (measured 1.00006 at 0.23 ms) and ends
-    above 0.85 (measured 0.894: the deactivated particles, thrown at the blade's speed,
-    take their kinetic energy out; without the box it ends at 1.0002); the contact pushes
-    the blade (peak 161 kN at 0.25 ms), the blade yields (eps_p 0.053 at most) and its
-    thickness (ISTUPD 1) stays within 3 % of 3 mm (measured 2.973 to 3.053 mm)."""
+    blade of *MAT_024 whose 25 root nodes the rigid hub (*PART_INERTIA, no elements, spun
+    at -546.64 rad/s) carries through *CONSTRAINED_EXTRA_NODES_SET, a water bird of SPH
+    particles, contact) run as a user runs it: it reaches ENDTIM 1 ms in 1245 cycles; the
+    blade's root turns with the hub (node 1 by -546.64 t); the energy ratio, with the hub's
+    work on the blade booked as external work, stays 1 within 1e-3 until the first particle
+    leaves the SPH box (measured 1.000002 at 0.23 ms, largest miss 1.8e-4) and ends at
+    0.863 (the deactivated particles, thrown at the blade's speed, take their kinetic
+    energy out); the contact pushes the blade (peak 162.7 kN at 0.35 ms), the blade yields
+    (eps_p 0.070 at most) and its thickness (ISTUPD 1) thins by plastic flow to 2.868 mm
+    (4.4 %, about eps_p / 2 of a plastically incompressible sheet) and grows to 3.040."""
     r = sphdyna("run", BIRD, "--out", tmp_path, "-q")
     assert r.returncode == 0, r.stderr
     rows = list(csv.DictReader(open(tmp_path / "bird_glstat.csv")))
@@ -345,13 +348,20 @@ def test_lsdyna_bird_strike_deck_runs_to_its_end_with_its_energy(tmp_path):
     print(f"bird: first particle out of the box at {first_out:.3g} s, ratio there "
           f"{ratio[t <= first_out][-1]:.5f}, at the end {ratio[-1]:.4f}")
     assert np.abs(ratio[t <= first_out] - 1).max() < 1e-3
-    assert 0.85 < ratio[-1] < 1.01
+    # the band: the particles deactivated at the box, 3,147 of 4,160, whose count moves a
+    # little with the threads' summation order
+    assert 0.84 < ratio[-1] < 0.89
     forces = [float(x["force"]) for x in csv.DictReader(open(tmp_path / "bird_rcforc.csv"))
               if x["side"] == "slave"]
-    assert 5e4 < max(forces) < 5e5
-    _, last = read_pvd(tmp_path / "bird_surfaces.pvd")[-1]
-    cells = meshio.read(last).cell_data
+    assert 1.4e5 < max(forces) < 1.9e5   # 162.7 kN; contact peaks move with the sampling
+    states = read_pvd(tmp_path / "bird_surfaces.pvd")
+    first, last = meshio.read(states[0][1]), meshio.read(states[-1][1])
+    k = int(np.flatnonzero(last.point_data["node_id"] == 1)[0])
+    turned = np.arctan2(last.points[k, 1], last.points[k, 0]) - \
+        np.arctan2(first.points[k, 1], first.points[k, 0])
+    assert turned == pytest.approx(-546.6400146 * (states[-1][0] - states[0][0]), rel=1e-6)
+    cells = last.cell_data
     ep = np.concatenate([np.ravel(c) for c in cells["effective_plastic_strain"]])
     th = np.concatenate([np.ravel(c) for c in cells["thickness"]])
-    assert 0.0 < ep.max() < 0.2
-    assert np.abs(th / 0.003 - 1).max() < 0.03
+    assert 0.05 < ep.max() < 0.09
+    assert 0.0028 < th.min() < 0.0029 and 0.0030 < th.max() < 0.0031

@@ -339,21 +339,69 @@ def test_part_inertia_gives_mass_centre_and_start_velocity(tmp_path):
         assert float(row["x"]) == pytest.approx(0.5 + 2.0 * t, rel=1e-9)
 
 
-def test_tp3_style_rotor_with_its_hughes_liu_blade_is_read_and_runs(tmp_path):
+def test_tp3_style_rotor_carries_its_hughes_liu_blade(tmp_path):
     """tests/decks/rotor_bird.k, modelled on the public SPH bird-strike deck "TP 3": a
-    rigid hub (*PART_INERTIA, CMO 1 holding all but the spin, a prescribed spin) carries
-    a deformable blade of co-rotational Hughes-Liu shells (ELFORM 11) through
-    *CONSTRAINED_EXTRA_NODES_SET. Everything is read, the bird's contact with the blade
-    included, and the deck runs to its end with its energy (ratio 1 within 1e-3)."""
+    rigid hub (*PART_INERTIA, CMO 1 holding all but the spin, spun at -546.64 rad/s by
+    *BOUNDARY_PRESCRIBED_MOTION_RIGID) carries a deformable blade of co-rotational
+    Hughes-Liu shells (ELFORM 11) by its root nodes 1 and 2, which are the hub's nodes too
+    and its *CONSTRAINED_EXTRA_NODES_SET. In every state the blade's root is where the
+    hub's nodes are (they are one node), turned about the hub's axis by the prescribed
+    angle; the bird starts with its 0.5 m v^2 = 562.5 J; the hub's mass stays *PART_INERTIA's
+    0.13 kg (IFLAG 0)."""
     deck = os.path.join(HERE, "decks", "rotor_bird.k")
     r = sphdyna("check", deck)
     assert r.returncode == 0, r.stderr
     assert not [ln for ln in r.stderr.splitlines() if ln.startswith("sphdyna: error:")]
     assert "part 1 'blade': structure, 1 shell" in r.stdout
-    r = sphdyna("run", deck, "--out", tmp_path, "-q")
+    r = sphdyna("run", deck, "--out", tmp_path)
     assert r.returncode == 0, r.stderr
-    last = rows(tmp_path / "rotor_bird_glstat.csv")[-1]
-    assert float(last["time"]) >= 0.001 and abs(float(last["energy_ratio"]) - 1) < 1e-3
+    assert "rigid part 2 'hub': mass 0.13," in r.stderr
+    glstat = rows(tmp_path / "rotor_bird_glstat.csv")
+    assert float(glstat[0]["kinetic_energy"]) == pytest.approx(562.5, rel=1e-12)
+    states = read_pvd(tmp_path / "rotor_bird_surfaces.pvd")
+    assert len(states) == 2 and states[-1][0] >= 1e-3   # the start and ENDTIM
+    for t, path in states:
+        m = meshio.read(path)
+        ids, x = m.point_data["node_id"], m.points
+        for nid in (1, 2):
+            hub, blade = np.flatnonzero(ids == nid)   # the rigid copy first
+            np.testing.assert_allclose(x[blade], x[hub], rtol=0, atol=1e-14)
+            r0 = np.array([0.05, -0.1 if nid == 1 else 0.1])
+            a = -546.6400146 * t
+            turned = [r0[0] * np.cos(a) - r0[1] * np.sin(a),
+                      r0[0] * np.sin(a) + r0[1] * np.cos(a), 0.1]
+            np.testing.assert_allclose(x[blade], turned, rtol=0, atol=1e-9)
+
+
+def test_extra_nodes_merge_their_mass_into_a_part_inertia_body_with_iflag_1(tmp_path):
+    """IFLAG 1 on *CONSTRAINED_EXTRA_NODES_SET: the hub's *PART_INERTIA mass 0.13 kg gains
+    the blade's nodal masses at its root nodes 1 and 2, a quarter each of the one shell's
+    rho t A = 4000 x 0.003 x (0.45 x 0.2) = 1.08 kg: 0.67 kg."""
+    deck = tmp_path / "rotor_bird.k"
+    text = open(os.path.join(HERE, "decks", "rotor_bird.k")).read()
+    card = "*CONSTRAINED_EXTRA_NODES_SET\n         2         1\n"
+    assert card in text
+    deck.write_text(text.replace(card, card.rstrip("\n") + "         1\n"))
+    r = sphdyna("run", deck, "--out", tmp_path / "o", "--end-time", "1e-12")
+    assert r.returncode == 0, r.stderr
+    assert "rigid part 2 'hub': mass 0.67," in r.stderr, r.stderr
+
+
+def test_merged_masses_move_the_centre_and_the_inertia():
+    """A body of 2 kg at the origin with I = 1 (identity) and a 1 kg node at (3, 0, 0): 3 kg
+    at (1, 0, 0); I about it = the body's moved by (-1, 0, 0) (diag 1, 3, 3) plus the
+    node's at (2, 0, 0) (diag 0, 4, 4); a body spinning at w = (0, 0, 2) has its centre's
+    velocity w x (1, 0, 0) = (0, 2, 0) then."""
+    from sphdyna.engine import rigid
+    from sphdyna.engine.fe.tied import _merge_masses
+    b = rigid.Body(1, "b", np.zeros(0, np.int64), 2.0, np.zeros(3), np.eye(3),
+                   np.zeros(6, bool))
+    b.w = np.array([0.0, 0.0, 2.0])
+    _merge_masses(b, np.array([1.0]), np.array([[3.0, 0.0, 0.0]]))
+    assert b.mass == 3.0
+    np.testing.assert_allclose(b.c0, [1, 0, 0], atol=1e-15)
+    np.testing.assert_allclose(b.inertia, np.diag([1.0, 7.0, 7.0]), atol=1e-14)
+    np.testing.assert_allclose(b.v, [0, 2, 0], atol=1e-15)
 
 
 def test_constrained_rigid_bodies_move_as_one(tmp_path):
@@ -416,3 +464,24 @@ def test_rigid_sph_part_is_refused(tmp_path):
     with pytest.raises(InputErrors) as info:
         read_deck(str(tmp_path / "t.k"), for_run=True)
     assert any("rigid SPH particles are not modelled" in str(p) for p in info.value.problems)
+
+
+def test_a_velocity_or_contact_through_a_set_of_no_node_is_said(tmp_path):
+    """A *SET_NODE_LIST_GENERATE range of ids the deck never defines keeps none (as
+    LS-DYNA's decks need), so an *INITIAL_VELOCITY or a contact's slave set through it acts
+    on nothing: `check` says so for each, with its line and field."""
+    text = open(os.path.join(HERE, "decks", "rotor_bird.k")).read()
+    text = text.replace("*SET_PART_LIST\n", "*SET_NODE_LIST_GENERATE\n       101\n      1001"
+                        "      1125\n*SET_PART_LIST\n", 1)
+    text = text.replace("       101         1         3         2\n",
+                        "       101         1         4         2\n", 1)
+    text = text.replace("*END", "*INITIAL_VELOCITY\n       101\n       0.0       0.0    -100.0"
+                        "\n*END")
+    deck = tmp_path / "rotor.k"
+    deck.write_text(text)
+    r = sphdyna("check", deck)
+    assert r.returncode == 0, r.stderr
+    said = [ln for ln in r.stderr.splitlines() if "holds none of the scene's nodes" in ln]
+    assert len(said) == 2, r.stderr
+    assert any("*INITIAL_VELOCITY field NSID" in ln for ln in said), said
+    assert any("field SSID" in ln for ln in said), said

@@ -698,7 +698,10 @@ DECLARATIONS: list[Keyword] = [
     declare(m.RigidBodies, store=Store("list", "rigid_merges"), repeat=True,
             cards=(card(I("pidm", required=True), I("pids", required=True), I("iflag")),)),
     *(Keyword(name, m.ExtraNodes, store=Store("list", "extra_nodes"), repeat=True,
-              cards=(card(I("pid", required=True, doc="part id"), ids, I("iflag")),))
+              cards=(card(I("pid", required=True, doc="part id"), ids,
+                          I("iflag", doc="1: the nodes' masses join a *PART_INERTIA body's "
+                            "mass, centre and inertia (a body of elements always takes "
+                            "them)")),))
       for name, ids in (
           ("CONSTRAINED_EXTRA_NODES_NODE", I("nid", required=True, doc="node id")),
           ("CONSTRAINED_EXTRA_NODES_SET",

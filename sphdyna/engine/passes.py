@@ -400,15 +400,23 @@ class RigidWalls(Pass):
 class FE(Pass):
     """The deformable structure parts (fe/model.py): their nodes take the particles'
     kick-drift-kick, LS-DYNA's central difference, each half in its stage; the elements'
-    forces are the FE's own rates (`FEContact`, after it, adds the particles' contact)."""
+    forces are the FE's own rates (`FEContact`, after it, adds the particles' contact).
+    Nodes a rigid body carries (fe/tied.py) are placed by it after the drift and the
+    correction, and give it their forces once every pass has its rates."""
     name = "fe"
 
     def stages(self, sim):
-        return {"drifted": self.drifted, "rates": self.rates, "corrected": self.corrected}
+        out = {"drifted": self.drifted, "rates": self.rates, "corrected": self.corrected}
+        if sim.st.fe.tied is not None:
+            out["rated"] = self.rated
+        return out
 
     @staticmethod
     def drifted(sim, dt):
-        sim.st.fe.drift(dt)
+        fe = sim.st.fe
+        fe.drift(dt)
+        if fe.tied is not None:   # the rigid bodies stepped first (the Rigid pass)
+            fe.tied.place(fe, sim.st.structures.bodies)
 
     @staticmethod
     def rates(sim):
@@ -417,10 +425,20 @@ class FE(Pass):
             fe.rates(sim.dt)
         else:
             fe.start()
+            if fe.tied is not None:
+                fe.tied.start(fe)
+
+    @staticmethod
+    def rated(sim, dt):
+        # after every pass's rates: the contacts' reactions on the tied nodes count too
+        sim.st.fe.tied.load(sim.st.fe, sim.st.structures.bodies, dt)
 
     @staticmethod
     def corrected(sim, dt):
-        sim.st.fe.correct(dt)
+        fe = sim.st.fe
+        fe.correct(dt)
+        if fe.tied is not None:
+            fe.tied.place(fe, sim.st.structures.bodies)
 
 
 class FEContact(Pass):

@@ -661,6 +661,11 @@ class Structures:
                       member)
 
     # ---- body state -------------------------------------------------------------------
+    def resync(self):
+        """The nodes and the body arrays again after a body's centre or mass changed at
+        set-up (fe/tied.py merges nodal masses)."""
+        self._sync()
+
     def _sync(self):
         for k, b in enumerate(self.bodies):
             self.bc[k] = b.c

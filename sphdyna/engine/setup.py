@@ -20,6 +20,7 @@ from . import eos as eosmod
 from . import structures
 from .fe import build as fe_build
 from .fe import contact_build
+from .fe import tied as fe_tied
 from .boundaries import RIGID, SYMMETRY
 from .curves import Curve, load_curve
 from .kernels import SUPPORT
@@ -340,6 +341,7 @@ def build(scene, user_h=None) -> tuple[RunConfig, State]:
                 loaded)
     st.structures = _structures(scene, dim, st, walls.plane_p.shape[0], notes)
     st.fe = fe_build.build(scene)
+    fe_tied.build(scene, st.structures, st.fe)
     st.fe_contact = contact_build.build(scene, dim, st, st.fe)
     cfg = RunConfig(dim=dim, terms=_terms(scene, table), time=time,
                     limits=_limits(scene, dim, table.c_ref), walls=walls, loads=loads,

@@ -78,8 +78,6 @@ import tempfile
 
 import numpy as np
 
-from ..engine.fe.shell import MRHO
-
 INSTALL = "pip install 'sphdyna[d3plot]' (or pip install lasso-python)"
 
 
@@ -212,8 +210,8 @@ def _owner(nid, ids, cells):
 def refusal(st):
     """Why the scene cannot be written as a d3plot (one line), or None. A d3plot holds each
     node id once; a node of a rigid part that is also a deformable part's node (a blade's
-    root on its hub) is two nodes here, which move apart: neither position is right for
-    both parts' elements."""
+    root on its hub) is two copies here, the rigid part's and the deformable part's (which
+    the body carries, fe/tied.py), and the writer does not merge them into one yet."""
     groups = _node_owners(st)
     for a in range(len(groups)):
         for b in range(a + 1, len(groups)):
@@ -221,8 +219,8 @@ def refusal(st):
             if both.size:
                 nid = int(both[0])
                 return (f"node {nid} is a node of {_owner(nid, *groups[a][1:])} and of "
-                        f"{_owner(nid, *groups[b][1:])}, which move it separately here; a "
-                        "d3plot holds each node once (write --format vtu)")
+                        f"{_owner(nid, *groups[b][1:])}; a d3plot of a node shared by two "
+                        "kinds of part is not written yet (write --format vtu)")
     return None
 
 
@@ -241,8 +239,7 @@ class _Deformable:
         self.solids = self._cells(so, base, index, 8)
         for b in fe.blocks:
             el = b.elements
-            corner = (el.mp[:, MRHO] * el.thickness * el.areas(fe.x0) / 4.0) \
-                if b.kind == "shell" else el.mass0 / 8.0
+            corner = el.corner_masses(fe.x0) if b.kind == "shell" else el.mass0 / 8.0
             rows = np.array([row[int(p)] for p in b.pid], dtype=np.int64)
             self.part.append(rows)
             np.add.at(self.share, (np.repeat(rows, el.conn.shape[1]), el.conn.ravel()),

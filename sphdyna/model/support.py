@@ -269,7 +269,6 @@ INERT: tuple[Inert, ...] = (
           "faces they lay bare join it, whatever these say; rigid segments never erode"),
     Inert(k.ContactNodesToSurface, ("vsf",), "scales viscous friction (VC), which is refused"),
     Inert(k.PrescribedMotionRigid, ("vid",), "a direction vector for DOF 4 and 8 (refused)"),
-    Inert(k.ExtraNodes, ("iflag",), "the extra nodes' rotations: they carry none here"),
     Inert(k.SegmentSet, ("da1", "da2", "da3", "da4", "solver"), "set attributes no SPH contact "
           "reads"),
     Inert(k.RigidBodies, ("iflag",), "the switching of a merged body's slave part (R-switch "
@@ -324,8 +323,22 @@ def unsupported(scene) -> list[InputError]:
         scene.warnings.append(str(field_error(
             scene.rwforc, "dt", "the scene has no *RIGIDWALL_PLANAR: the wall forces have "
             "nothing to write")))
+    _empty_sets(scene)
     problems += _scene_rules(scene)
     return problems
+
+
+def _empty_sets(scene):
+    """A node set that a card acts through and that holds none of the scene's nodes (a
+    _GENERATE range of ids the deck never defines keeps none) acts on nothing: said, not
+    silent. The sets of initial velocities and of contacts' slave nodes."""
+    cards = [(iv, "nsid", iv.nsid) for iv in scene.initial_velocities if iv.nsid] + \
+        [(c, "ssid", c.ssid) for c in scene.contacts if c.sstyp == 4 and c.ssid]
+    for rec, fld, sid in cards:
+        if sid in scene.node_sets and scene.node_set(sid).size == 0:
+            scene.warnings.append(str(field_error(
+                rec, fld, f"node set {sid} holds none of the scene's nodes or particles: "
+                "this card acts on nothing")))
 
 
 def _scene_rules(scene):

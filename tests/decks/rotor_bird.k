@@ -4,7 +4,9 @@ $ deformable blade carried by a spinning rigid hub. The hub is a rigid shell par
 $ *PART_INERTIA, held by *MAT_RIGID CMO 1 in all but its spin (CON2 4), spun by
 $ *BOUNDARY_PRESCRIBED_MOTION_RIGID (DOF 7); the blade's root nodes ride on it
 $ (*CONSTRAINED_EXTRA_NODES_SET). The deformable blade is a co-rotational Hughes-Liu
-$ shell (ELFORM 11): the whole deck is read and runs (tests/test_run_structures.py).
+$ shell (ELFORM 11). The bird (part 101, the contact's slave part, SSTYP 3) is thrown at
+$ the blade at 100 m/s; the blade's root nodes 1 and 2 are the hub's too. What a run must
+$ show: tests/test_run_structures.py.
 *TITLE
 rotor and bird
 *CONTROL_TERMINATION
@@ -16,13 +18,10 @@ $*    ncbs     boxid        dt       dim    memory      form     start      maxv
        101      -1.0       1.0      -1.0       1.0      -1.0       1.0
 *CONTACT_AUTOMATIC_NODES_TO_SURFACE_TITLE
          1 bird on blade
-       101         1         4         2
+       101         1         3         2
        0.0       0.0       0.0       0.0       0.0         0       0.0       0.0
        0.0       0.0       0.0       0.0       0.0       0.0       0.0       0.0
          1  0.100000         0       0.0       0.0         0         3
-*SET_NODE_LIST_GENERATE
-       101
-      1001      1125
 *SET_PART_LIST
          1
          1         2
@@ -80,7 +79,7 @@ bird
 *DEFINE_SPH_MESH_BOX
       0.20     -0.05      0.15      0.05      0.05      0.05
        101         5         5         5
-*INITIAL_VELOCITY
-       101
-       0.0       0.0    -100.0
+*INITIAL_VELOCITY_GENERATION
+       101         2       0.0       0.0       0.0    -100.0
+       0.0       0.0       0.0       0.0       0.0       1.0
 *END

@@ -86,6 +86,10 @@ class FEModel:
         self.t = 0.0
         self.external_work = 0.0
         self._solid_plastic_work = 0.0
+        # False for a node that a rigid body carries (tied.py): the body moves it and
+        # holds its kinetic energy
+        self.own = np.ones(n, dtype=np.bool_)
+        self.tied = None
 
     @property
     def shells(self):
@@ -130,6 +134,19 @@ class FEModel:
         self.f += f
         np.multiply(self.f, self._minv[:, None], out=self.a)
 
+    def tie(self, tied):
+        """Hand the nodes of ``tied`` (tied.Tied) to their rigid bodies: no freedom of
+        theirs is integrated here."""
+        self.tied = tied
+        self.own[tied.rows] = False
+        self.free[tied.rows] = False
+        self._free_t = np.ascontiguousarray(self.free[:, :3])
+        self._free_r = np.ascontiguousarray(self.free[:, 3:])
+
+    def body_force(self):
+        """The body load's force on each node at the last rates."""
+        return self._fbody
+
     def add_impulse(self, j):
         """Impulses on the nodes (the contact's no-leak guard): v += j / m on the free
         translations."""
@@ -173,8 +190,10 @@ class FEModel:
         return best
 
     def kinetic_energy(self):
-        return 0.5 * float(np.sum(self.mass * np.sum(self.v * self.v, axis=1))
-                           + np.sum(self.inertia * np.sum(self.w * self.w, axis=1)))
+        """Of the nodes the FE integrates (a rigid body's nodes count with the body)."""
+        m, i = self.mass * self.own, self.inertia * self.own
+        return 0.5 * float(np.sum(m * np.sum(self.v * self.v, axis=1))
+                           + np.sum(i * np.sum(self.w * self.w, axis=1)))
 
     def energies(self):
         """internal (the stress work, plastic work and bulk viscosity included, hourglass

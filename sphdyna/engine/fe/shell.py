@@ -460,6 +460,10 @@ class ShellSet:
         n = np.cross(x[c[:, 2]] - x[c[:, 0]], x[c[:, 3]] - x[c[:, 1]])
         return 0.5 * np.linalg.norm(n, axis=1)
 
+    def corner_masses(self, x):
+        """Each element's mass at each of its corners, rho t A / 4."""
+        return self.mp[:, MRHO] * self.thickness * self.areas(x) / 4.0
+
     def masses(self, x, nn):
         """(mass, rotary inertia) per node: rho t A / 4 per corner, and that times
         max(A / 4, t^2 / 12). The rotary inertia is scaled, as Key & Beisinger (1971) and
@@ -470,7 +474,7 @@ class ShellSet:
         unstable at 0.9 of the step); t^2 / 12, the section's own, where it is larger."""
         A = self.areas(x)
         t = self.thickness
-        m = self.mp[:, MRHO] * t * A / 4.0
+        m = self.corner_masses(x)
         share = np.repeat(m[:, None], 4, 1)
         alpha = np.maximum(A / 4.0, t * t / 12.0)
         return (core.lumped_mass(self.conn, share, nn),
