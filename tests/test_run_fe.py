@@ -128,3 +128,36 @@ def test_paraview_reads_the_structure_series(tmp_path):
     assert (int(cells), int(points)) == (32, 51)
     for name in ("stress_mid", "von_mises", "thickness", "effective_plastic_strain"):
         assert repr(name) in names, names
+
+
+def test_nodout_writes_a_deformable_part_s_nodes(tmp_path):
+    """*DATABASE_HISTORY_NODE of shell nodes (the free corner 17, the clamped corner 1):
+    nodout holds their position, displacement and velocity as the surfaces series has them
+    at its states, and a held freedom's acceleration 0."""
+    deck = _deck(tmp_path, "*DATABASE_BINARY_D3PLOT\n     0.002\n*DATABASE_NODOUT\n"
+                           "     0.002\n*DATABASE_HISTORY_NODE\n        17         1\n")
+    r = sphdyna("run", deck, "--out", tmp_path / "o", "--end-time", "0.01")
+    assert r.returncode == 0, r.stderr
+    nod = list(csv.DictReader(open(tmp_path / "o" / "fe_cantilever_nodout.csv")))
+    assert {int(w["node"]) for w in nod} == {1, 17}
+    compared = 0
+    for t, f in read_pvd(tmp_path / "o" / "fe_cantilever_surfaces.pvd"):
+        m = meshio.read(f)
+        x0 = m.points - m.point_data["displacement"]
+        for w in nod:
+            if float(w["time"]) != pytest.approx(t, rel=1e-11):
+                continue
+            i = np.flatnonzero(np.isclose(x0[:, 0], L if w["node"] == "17" else 0.0)
+                               & np.isclose(x0[:, 1], 0.0))[0]
+            for k, a in enumerate("xyz"):
+                assert float(w[a]) == pytest.approx(m.points[i, k], abs=1e-12)
+                assert float(w["d" + a]) == pytest.approx(
+                    m.point_data["displacement"][i, k], abs=1e-12)
+                assert float(w["v" + a]) == pytest.approx(m.point_data["velocity"][i, k],
+                                                          abs=1e-12)
+            compared += 1
+    assert compared >= 8
+    tip = [w for w in nod if w["node"] == "17"]
+    root = [w for w in nod if w["node"] == "1"]
+    assert max(abs(float(w["dz"])) for w in tip) > 5e-6   # the mode: 2e-3 / omega at the tip
+    assert all(float(w[c]) == 0.0 for w in root for c in ("dx", "dz", "vz", "az"))

@@ -32,8 +32,8 @@ def _rows_of(nid, ids):
 
 
 class Histories:
-    """The requested ids, resolved once: SPH particles and rigid-part nodes for NODOUT,
-    SPH particles for SPHOUT."""
+    """The requested ids, resolved once: SPH particles, rigid-part nodes and the nodes of
+    the deformable parts for NODOUT, SPH particles for SPHOUT."""
 
     def __init__(self, scene, st):
         node, sph = [], []
@@ -44,11 +44,19 @@ class Histories:
         self.sph = np.unique(np.concatenate(sph)) if sph else np.zeros(0, np.int64)
         node = np.unique(np.concatenate(node)) if node else np.zeros(0, np.int64)
         self.node_sph = node[np.isin(node, st.nid)]
-        struct = st.structures
+        struct, fe = st.structures, st.fe
         self.probes = np.array([xyz for xyz, _, _ in scene.probes], dtype=float).reshape(-1, 3)
-        self.node_rigid = node[~np.isin(node, st.nid)]
+        rest = node[~np.isin(node, st.nid)]
+        # the other nodes are a rigid part's or a deformable part's (the deck checks that
+        # every id names a node)
+        self.node_rigid = rest[np.isin(rest, struct.node_ids)] if struct is not None \
+            else rest[:0]
+        rest = rest[~np.isin(rest, self.node_rigid)]
+        self.node_fe = rest[np.isin(rest, fe.node_ids)] if fe is not None else rest[:0]
         if self.node_rigid.size:
             self._rigid_rows = _rows_of(struct.node_ids, self.node_rigid)
+        if self.node_fe.size:
+            self._fe_rows = np.searchsorted(fe.node_ids, self.node_fe)
 
     def nodout(self, sim):
         st = sim.st
@@ -67,6 +75,13 @@ class Histories:
             # a rigid node's acceleration is not kept between steps: left blank
             for k, nid in enumerate(self.node_rigid):
                 out.append([t, int(nid), *x[k], *d[k], *v[k], "", "", ""])
+        if self.node_fe.size:
+            fe = st.fe
+            r = self._fe_rows
+            x, d, v = fe.x[r], fe.x[r] - fe.x0[r], fe.v[r]
+            a = np.where(fe.free[r, :3], fe.a[r], 0.0)   # a held freedom stays at rest
+            for k, nid in enumerate(self.node_fe):
+                out.append([t, int(nid), *x[k], *d[k], *v[k], *a[k]])
         out.sort(key=lambda row: row[1])
         return out
 

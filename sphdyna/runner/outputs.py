@@ -101,7 +101,8 @@ class Outputs:
                      iv.rbdout_dt if iv.rbdout_dt > 0 else iv.glstat_dt, struct.rbdout_rows)]
         # *DATABASE_NODOUT / _SPHOUT (for the *DATABASE_HISTORY_* ids) and _MATSUM
         if requests is not None and cfg.out.nodout_dt > 0 and (requests.node_sph.size
-                                                          or requests.node_rigid.size):
+                                                          or requests.node_rigid.size
+                                                          or requests.node_fe.size):
             out.append((self._table("nodout", NODOUT), cfg.out.nodout_dt,
                         lambda t: requests.nodout(sim)))
         if requests is not None and cfg.out.sphout_dt > 0 and requests.sph.size:
