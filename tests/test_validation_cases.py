@@ -12,7 +12,9 @@ import pytest
 
 from sphdyna.measure import errors
 from sphdyna.measure.read import DATA_DIR, load_csv, read_state
-from sphdyna.validation import cases
+from sphdyna.validation import cases, gate
+
+GATE_DATA = os.path.join(os.path.dirname(__file__), "data", "antoci_gate")
 
 
 # ------------------------------------------------------------------ fast checks of the tools
@@ -25,6 +27,16 @@ def test_reference_data_ship_with_their_sources():
         assert src and src[0].startswith(first)
         assert T.size > 5 and np.all(np.diff(T) > 0) and np.all(np.diff(Z) > 0)
     assert os.path.exists(os.path.join(DATA_DIR, "dambreak_martin_moyce_1952_height.csv"))
+
+
+def test_the_gate_measurements_ship_with_their_source():
+    ref = gate.measured(GATE_DATA)
+    for comp, peak in (("dx", 0.046), ("dy", 0.017)):
+        t, d = ref[comp]
+        assert t.size == 10 and np.all(np.diff(t) > 0) and 0 < t[0] and t[-1] < 0.4
+        assert d.max() == pytest.approx(peak, abs=1e-3)
+    src = open(os.path.join(GATE_DATA, "SOURCE.md")).read()
+    assert "4385dc51de9a34eaf156faa8f75515133dbf8cb0" in src and "BSD" in src
 
 
 def test_surge_front_ignores_a_lone_droplet():
@@ -172,6 +184,33 @@ def test_dam_break_with_wall_particles(tmp_path):
     dx = errors.DAM_L / 10
     assert water[:, 0].min() > -0.5 * dx and water[:, 0].max() < 4 * errors.DAM_L + 0.5 * dx
     assert water[:, 1].min() > 0.0
+
+
+@pytest.mark.slow
+def test_elastic_gate_tip_against_antoci(tmp_path):
+    """decks/elastic_gate_3d.k as gate.gate_deck writes it (DX 5 mm, 20 x 28 x 3 particles,
+    16 shells along the gate), one thread, to 0.3 s (about 7,700 cycles, the shells' step):
+    the free end against the measurement of Antoci et al. (2007) at its 8 points up to
+    0.3 s. Measured: dx RMS 8.31 mm, largest miss 12.74 mm; dy RMS 5.04 mm, 8.24 mm;
+    the model's largest dx 41.24 mm at 0.112 s against the measured 46.0 mm at 0.16 s
+    (docs/validation.md, *Elastic gate*: the same at DX 2.5 mm and with the other codes'
+    rubber). Bands +-0.3 mm on each error and on the peak, +-4 ms on its time, what a
+    platform's other rounding moves a deterministic run by (two against three particle
+    layers moved them 0.1 mm); no particle gets through the gate."""
+    r = gate.run_gate(str(tmp_path / "gate"), GATE_DATA, dx=0.005, end=0.3)
+    assert r["run"].ok, r["run"].message
+    e = r["errors"]
+    assert e["dx"]["n"] == e["dy"]["n"] == 8
+    mm = 1e-3
+    assert e["dx"]["rms"] == pytest.approx(8.31 * mm, abs=0.3 * mm)
+    assert e["dx"]["peak_err"] == pytest.approx(12.74 * mm, abs=0.3 * mm)
+    assert e["dy"]["rms"] == pytest.approx(5.04 * mm, abs=0.3 * mm)
+    assert e["dy"]["peak_err"] == pytest.approx(8.24 * mm, abs=0.3 * mm)
+    assert e["dx"]["peak"] == pytest.approx(41.24 * mm, abs=0.3 * mm)
+    assert e["dx"]["t_peak"] == pytest.approx(0.112, abs=0.004)
+    # the gate opens and the free end rises on the arc of a bending cantilever
+    assert e["dy"]["peak"] == pytest.approx(13.79 * mm, abs=0.3 * mm)
+    assert r["leaked"] == 0
 
 
 def test_the_chart_is_a_sweep_with_the_cases_own_measures(tmp_path):
