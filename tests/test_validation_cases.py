@@ -39,6 +39,24 @@ def test_the_gate_measurements_ship_with_their_source():
     assert "4385dc51de9a34eaf156faa8f75515133dbf8cb0" in src and "BSD" in src
 
 
+def test_the_elastic_gate_alone_bends_as_a_plane_strain_cantilever(tmp_path):
+    """The gate of decks/elastic_gate_3d.k (16 Belytschko-Tsay shells, held in z and in its
+    rotations about x and y, clamped from y = L up) alone under a sudden sideways body load
+    of 20 m/s^2: measured static tip deflection (half the first peak) 3.66 mm, +1.6 % off
+    the plane-strain Euler-Bernoulli cantilever's, first period 68.27 ms, +0.7 %; bands
+    +-0.5 % around them, what a platform's other rounding moves a deterministic run by
+    (plane stress would put the deflection 19 % higher)."""
+    from cli import sphdyna
+    deck = gate.dry_gate_deck(str(tmp_path / "dry.k"))
+    r = sphdyna("run", deck, "--out", tmp_path / "o", "-q")
+    assert r.returncode == 0, r.stderr
+    t, dx, dy = gate.tip_history(str(tmp_path / "o"), "dry")
+    static, period = gate.dry_gate_response(t, dx)
+    ref_static, ref_period = gate.dry_gate_theory()
+    assert static / ref_static == pytest.approx(1.016, abs=0.005)
+    assert period / ref_period == pytest.approx(1.007, abs=0.005)
+
+
 def test_surge_front_ignores_a_lone_droplet():
     nx, L = 20, errors.DAM_L
     dx = L / nx

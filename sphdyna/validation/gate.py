@@ -134,6 +134,39 @@ def gate_deck(path, dx=0.005, nz_layers=3, end=0.4, dt_out=0.002, d3_dt=0.02, c0
     return path, dict(dx=dx, n=nx * ny * nz_layers, c0=c0, nz=nz_layers)
 
 
+def dry_gate_deck(path, accel=20.0, end=0.2, nz_layers=3, dx=0.005):
+    """The deck's gate alone (no water) under a sideways body load: accel along +x on every
+    node from t = 0, the free end in nodout every 0.5 ms."""
+    lines = ["*KEYWORD", "*TITLE", "the elastic gate alone under a sideways body load",
+             "*CONTROL_TERMINATION", f10(end), "*CONTROL_TIMESTEP", f10(None, 0.9),
+             "*DATABASE_NODOUT", f10(0.0005), "*DATABASE_HISTORY_NODE", f10(TIP_NID),
+             *gate_cards(nz_layers, dx),
+             "*LOAD_BODY_X", f10(1, -accel),
+             "*DEFINE_CURVE", f10(1), f"{0.0:>20.6e}{1.0:>20.6e}", f"{1e3:>20.6e}{1.0:>20.6e}",
+             "*END"]
+    with open(path, "w") as fh:
+        fh.write("\n".join(lines) + "\n")
+    return path
+
+
+def dry_gate_theory(accel=20.0):
+    """(static tip deflection, first period) of the gate as a plane-strain Euler-Bernoulli
+    cantilever under the uniform load rho S accel."""
+    D = E_G * S ** 3 / (12.0 * (1.0 - NU_G ** 2))
+    mu = RHO_G * S
+    return mu * accel * L ** 4 / (8.0 * D), 2.0 * np.pi / (1.8751 ** 2 * np.sqrt(D / (mu * L ** 4)))
+
+
+def dry_gate_response(t, d):
+    """(static deflection, period) of a suddenly loaded undamped tip history: half its
+    first peak, and the mean spacing of its crossings of that level."""
+    static = 0.5 * d.max()
+    m = d - static
+    k = np.nonzero(np.sign(m[1:]) != np.sign(m[:-1]))[0]
+    tc = t[k] - m[k] * (t[k + 1] - t[k]) / (m[k + 1] - m[k])
+    return static, 2.0 * (tc[-1] - tc[0]) / (len(tc) - 1)
+
+
 # ------------------------------------------------------------------ measurements
 
 
