@@ -16,8 +16,8 @@ import numpy as np
 from . import cases
 from .decks import f10, node_lines
 
-# the rig (Antoci et al. 2007, Fig. 9 and Sec. 5): water A wide, H high, behind a gate
-# L long and S thick whose free end is at the floor; above the gate the tank wall
+# the rig as the FSI literature cites Antoci et al. (2007): water A wide, H high, behind a
+# gate L long and S thick whose free end is at the floor; above the gate the tank wall
 A, H, L, S = 0.1, 0.14, 0.079, 0.005
 RHO_W, RHO_G, E_G, NU_G = 1000.0, 1100.0, 12.0e6, 0.4
 G = 9.81
