@@ -40,7 +40,7 @@ demo: install
 TEST_JOBS ?= 2
 
 test: install paraview
-	$(BIN)/python -m pytest -q -n $(TEST_JOBS) --dist loadfile tests
+	$(BIN)/python -m pytest -q -n $(TEST_JOBS) --dist loadfile --durations=25 tests
 
 test-fast: install
 	$(BIN)/python -m pytest -q -n $(TEST_JOBS) --dist loadfile -m "not slow" tests
