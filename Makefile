@@ -47,11 +47,13 @@ test-fast: install
 
 # The oldest dependency versions pyproject.toml allows (.ci/min-versions.txt), in a venv and
 # a kernel cache of their own, through the fast tier (the test tools take their newest).
+# Without the d3plot extra: the lasso-python it needs asks for numpy > 2.2 itself, and its
+# tests skip.
 MIN := $(ROOT)/.venv-min
 mindeps:
 	test -d $(MIN) || $(PYTHON) -m venv $(MIN)
 	$(MIN)/bin/python -m pip install --quiet --upgrade pip
-	$(MIN)/bin/python -m pip install --quiet -c $(ROOT)/.ci/min-versions.txt -e '$(ROOT)[test,d3plot,sweep]'
+	$(MIN)/bin/python -m pip install --quiet -c $(ROOT)/.ci/min-versions.txt -e '$(ROOT)[test,sweep]'
 	cd $(ROOT) && NUMBA_CACHE_DIR=$(ROOT)/.numba_cache_min $(MIN)/bin/python -m pytest -q \
 	  -n $(TEST_JOBS) --dist loadfile -m "not slow" tests
 

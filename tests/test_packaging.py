@@ -61,7 +61,7 @@ def test_the_minimum_versions_file_holds_pyprojects_bounds():
     with open(os.path.join(ROOT, "pyproject.toml"), "rb") as f:
         project = tomllib.load(f)["project"]
     reqs = list(project["dependencies"])
-    for extra in ("d3plot", "sweep", "test"):
+    for extra in ("sweep", "test"):   # d3plot's lasso-python needs numpy > 2.2 itself
         reqs += project["optional-dependencies"][extra]
     bounds = {}
     for r in reqs:

@@ -92,7 +92,8 @@ def test_expected_height_is_the_tait_column():
     # the column's mass is kept: integral of rho dz over the settled column = RO H0
     p = np.linspace(0.0, 1000.0 * 9.81 * 0.5, 20001)
     rho = 1000.0 * (1.0 + p / ph.k0) ** (1.0 / 7.0)
-    dz = np.trapezoid(1.0 / (rho * 9.81), p)
+    f = 1.0 / (rho * 9.81)
+    dz = float(np.sum(0.5 * (f[1:] + f[:-1]) * np.diff(p)))   # the trapezoid rule
     assert exact == pytest.approx(dz, rel=1e-9)
 
 
