@@ -111,18 +111,26 @@ def every_entry():
 
 
 # ---- the helper ------------------------------------------------------------------------
-def compile_all(kind):
-    """Compile the list of ``kind`` from its end; a failing entry is skipped."""
+def _compile(rows, say=None):
+    """Compile (or load from the cache) each (dim, entry) of ``rows`` in turn; a failing
+    entry is skipped (a stale one: a run compiles what it needs itself). ``say(i, n,
+    name)`` after each; returns the count compiled or loaded."""
     done = 0
-    dim = int(str(kind)[0])
-    for module, qualname, args in reversed(entries(kind)):
+    for i, (dim, (module, qualname, args)) in enumerate(rows):
         try:
-            disp = resolve(module, qualname, dim)
-            disp.compile(tuple(decode(a) for a in args))
+            resolve(module, qualname, dim).compile(tuple(decode(a) for a in args))
             done += 1
-        except Exception:  # a stale entry: the run compiles what it needs itself
-            continue
+        except Exception:
+            pass
+        if say is not None:
+            say(i + 1, len(rows), f"{module.rsplit('.', 1)[-1]}.{qualname.rsplit('.', 1)[-1]}")
     return done
+
+
+def compile_all(kind):
+    """Compile the list of ``kind`` from its end."""
+    dim = int(str(kind)[0])
+    return _compile([(dim, e) for e in reversed(entries(kind))])
 
 
 def start(kind):
@@ -145,21 +153,10 @@ def compile_share(k, jobs, say=None):
     """``sphdyna warm``'s worker ``k`` of ``jobs``: compile every entry of all the lists,
     starting a k-th of the way along and going round. numba looks in the cache before it
     compiles, so each worker loads what the others have finished and the compile is shared
-    out without any further coordination. ``say(i, n, name)`` after each entry; returns
-    the count compiled or loaded."""
+    out without any further coordination."""
     rows = every_entry()
     first = k * len(rows) // max(jobs, 1)
-    rows = rows[first:] + rows[:first]
-    done = 0
-    for i, (dim, (module, qualname, args)) in enumerate(rows):
-        try:
-            resolve(module, qualname, dim).compile(tuple(decode(a) for a in args))
-            done += 1
-        except Exception:  # a stale entry: a run compiles what it needs itself
-            pass
-        if say is not None:
-            say(i + 1, len(rows), f"{module.rsplit('.', 1)[-1]}.{qualname.rsplit('.', 1)[-1]}")
-    return done
+    return _compile(rows[first:] + rows[:first], say)
 
 
 def _say(k, n, name):

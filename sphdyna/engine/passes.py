@@ -416,7 +416,7 @@ class FE(Pass):
         fe = sim.st.fe
         fe.drift(dt)
         if fe.tied is not None:   # the rigid bodies stepped first (the Rigid pass)
-            fe.tied.place(fe, sim.st.structures.bodies)
+            fe.tied.place(fe, sim.st.structures)
 
     @staticmethod
     def rates(sim):
@@ -431,14 +431,14 @@ class FE(Pass):
     @staticmethod
     def rated(sim, dt):
         # after every pass's rates: the contacts' reactions on the tied nodes count too
-        sim.st.fe.tied.load(sim.st.fe, sim.st.structures.bodies, dt)
+        sim.st.fe.tied.load(sim.st.fe, sim.st.structures, dt)
 
     @staticmethod
     def corrected(sim, dt):
         fe = sim.st.fe
         fe.correct(dt)
         if fe.tied is not None:
-            fe.tied.place(fe, sim.st.structures.bodies)
+            fe.tied.place(fe, sim.st.structures)
 
 
 class FEContact(Pass):

@@ -452,6 +452,22 @@ class Motion:
         return self.sf * float(self.curve(t))
 
 
+def combined_mass(masses, centres, inertias):
+    """(mass, centre, inertia about that centre) of pieces of masses m_k, centres c_k and
+    inertias I_k about their own centres: the masses add, the centre is the mass-weighted
+    one, each I_k moves there by the parallel-axis theorem, I_k + m_k (|d|^2 1 - d d^T),
+    d = c_k - c. A massless whole keeps the first piece's centre."""
+    masses = np.asarray(masses, dtype=float)
+    centres = np.asarray(centres, dtype=float)
+    m = float(masses.sum())
+    c = (masses[:, None] * centres).sum(axis=0) / m if m > 0 else centres[0].copy()
+    inertia = np.zeros((3, 3))
+    for mk, ck, ik in zip(masses, centres, inertias):
+        d = ck - c
+        inertia += ik + mk * (d @ d * np.eye(3) - np.outer(d, d))
+    return m, c, inertia
+
+
 @dataclass
 class Body:
     pid: int

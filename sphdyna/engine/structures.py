@@ -355,12 +355,11 @@ def _merge(scene, bodies, seg_body):
     new, renumber = [], {}
     for head, members in groups.items():
         b = bodies[head]
-        mass = sum(bodies[k].mass for k in members)
-        c = sum(bodies[k].mass * bodies[k].c0 for k in members) / mass if mass > 0 else b.c0
-        inertia = np.zeros((3, 3))
-        for k in members:
-            d = bodies[k].c0 - c
-            inertia += bodies[k].inertia + bodies[k].mass * (d @ d * np.eye(3) - np.outer(d, d))
+        # the master first: a massless whole keeps its centre
+        pieces = [bodies[k] for k in [head] + [k for k in members if k != head]]
+        mass, c, inertia = rigid.combined_mass([p.mass for p in pieces],
+                                               [p.c0 for p in pieces],
+                                               [p.inertia for p in pieces])
         rows = np.unique(np.concatenate([bodies[k].nodes for k in members]))
         merged = rigid.Body(b.pid, b.title, rows, mass, c, inertia, b.held, b.motions)
         merged.v, merged.w, merged.loaded = b.v.copy(), b.w.copy(), b.loaded

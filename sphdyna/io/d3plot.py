@@ -273,10 +273,10 @@ class _Deformable:
 
     def part_rows(self, fe):
         """Per deformable part: kinetic, internal energy, momentum (3), mass, hourglass
-        energy. A node's mass, momentum and kinetic energy (its rotary inertia's included)
-        go to the parts by their shares, so the parts sum to the model's."""
-        ke = 0.5 * (fe.mass * np.sum(fe.v * fe.v, axis=1)
-                    + fe.inertia * np.sum(fe.w * fe.w, axis=1))
+        energy. A node's mass, momentum and kinetic energy (its rotary inertia's included;
+        none for a node a rigid body carries, as glstat's) go to the parts by their shares,
+        so the parts sum to the model's."""
+        ke = fe.node_kinetic_energy()
         n = len(self.pids)
         ie, hg = np.zeros(n), np.zeros(n)
         for b, rows in zip(fe.blocks, self.part):

@@ -189,11 +189,15 @@ class FEModel:
                 best = (dt, b.kind, int(b.eid[e]))
         return best
 
+    def node_kinetic_energy(self):
+        """Each node's kinetic energy, its rotary inertia's included; 0 for a node a rigid
+        body carries (it counts with the body)."""
+        return 0.5 * self.own * (self.mass * np.sum(self.v * self.v, axis=1)
+                                 + self.inertia * np.sum(self.w * self.w, axis=1))
+
     def kinetic_energy(self):
         """Of the nodes the FE integrates (a rigid body's nodes count with the body)."""
-        m, i = self.mass * self.own, self.inertia * self.own
-        return 0.5 * float(np.sum(m * np.sum(self.v * self.v, axis=1))
-                           + np.sum(i * np.sum(self.w * self.w, axis=1)))
+        return float(np.sum(self.node_kinetic_energy()))
 
     def energies(self):
         """internal (the stress work, plastic work and bulk viscosity included, hourglass

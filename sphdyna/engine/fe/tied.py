@@ -22,6 +22,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..rigid import combined_mass
+
 
 class Tied:
     """``rows``: FE node rows; ``body``: the index of each one's rigid body in
@@ -32,16 +34,16 @@ class Tied:
         self.rows = np.asarray(rows, dtype=np.int64)
         self.body = np.asarray(body, dtype=np.int64)
         self.arm = np.ascontiguousarray(arm, dtype=np.float64)
+        self._last = None   # (force, moment) of the last rates: the step's work
 
-    def place(self, fe, bodies):
-        """x, v and w of the tied nodes from their bodies' present state."""
-        c = np.array([b.c for b in bodies])[self.body]
-        R = np.array([b.R for b in bodies])[self.body]
-        vb = np.array([b.v for b in bodies])[self.body]
-        wb = np.array([b.w for b in bodies])[self.body]
+    def place(self, fe, structures):
+        """x, v and w of the tied nodes from their bodies' present state (the body arrays
+        Structures keeps in step with its bodies)."""
+        R = np.array([b.R for b in structures.bodies])[self.body]
+        wb = structures.bw[self.body]
         arm = np.einsum("nij,nj->ni", R, self.arm)
-        fe.x[self.rows] = c + arm
-        fe.v[self.rows] = vb + np.cross(wb, arm)
+        fe.x[self.rows] = structures.bc[self.body] + arm
+        fe.v[self.rows] = structures.bv[self.body] + np.cross(wb, arm)
         fe.w[self.rows] = wb
 
     def forces(self, fe):
@@ -53,21 +55,21 @@ class Tied:
         """The forces of the initial state, for the first step's work."""
         self._last = self.forces(fe)
 
-    def load(self, fe, bodies, dt):
+    def load(self, fe, structures, dt):
         """The tied nodes' forces and moments onto their bodies' force and torque; the
         bodies' work on the deformable parts over the step into the FE's external work:
         a body moving a node at v against the force f the node takes does -f . v, taken
         as the trapezoid of the forces at both ends of the step on the step's velocity
         (v(n+1/2), as the body load's work in model.py; LS-DYNA theory manual, "Energy
         balance"), so that the energy ratio books what a prescribed hub gives a blade."""
+        bodies = structures.bodies
         nb = len(bodies)
         f, mom = self.forces(fe)
-        f0, mom0 = getattr(self, "_last", (f, mom))
+        f0, mom0 = self._last if self._last is not None else (f, mom)
         v, w = fe.v[self.rows], fe.w[self.rows]
         fe.external_work -= 0.5 * dt * float(np.sum((f0 + f) * v) + np.sum((mom0 + mom) * w))
         self._last = (f.copy(), mom.copy())
-        c = np.array([b.c for b in bodies])[self.body]
-        torque = np.cross(fe.x[self.rows] - c, f) + mom
+        torque = np.cross(fe.x[self.rows] - structures.bc[self.body], f) + mom
         F, T = np.zeros((nb, 3)), np.zeros((nb, 3))
         np.add.at(F, self.body, f)
         np.add.at(T, self.body, torque)
@@ -110,7 +112,7 @@ def build(scene, structures, fe):
     arm = fe.x0[rows] - np.array([structures.bodies[k].c0 for k in body])
     tied = Tied(rows, body, arm)
     fe.tie(tied)
-    tied.place(fe, structures.bodies)   # the body's velocity field from the start
+    tied.place(fe, structures)   # the body's velocity field from the start
     return tied
 
 
@@ -131,17 +133,11 @@ def _body_index(scene, structures):
 
 
 def _merge_masses(b, m, x):
-    """The body with point masses m at x added: mass, centre, inertia about the new centre
-    (the parallel-axis theorem)."""
-    total = b.mass + float(m.sum())
-    if total <= 0:
-        return
-    c = (b.mass * b.c0 + (m[:, None] * x).sum(axis=0)) / total
-    d = b.c0 - c
-    eye = np.eye(3)
-    inertia = b.inertia + b.mass * (d @ d * eye - np.outer(d, d))
-    for mi, r in zip(m, x - c):
-        inertia = inertia + mi * (r @ r * eye - np.outer(r, r))
+    """The body with point masses m at x added (rigid.combined_mass; massless nodes
+    change nothing)."""
+    total, c, inertia = combined_mass(np.concatenate([[b.mass], m]),
+                                      np.vstack([b.c0[None], x]),
+                                      [b.inertia] + [np.zeros((3, 3))] * len(m))
     # the centre's velocity is the spinning body's velocity at its new place
     b.v = b.v + np.cross(b.w, c - b.c0)
     b.mass, b.c0, b.inertia = total, c, inertia
