@@ -10,7 +10,7 @@ OUT    ?= out
 
 export NUMBA_CACHE_DIR := $(ROOT)/.numba_cache
 
-.PHONY: install demo test test-fast bench paraview clean studies validate chart batch mindeps
+.PHONY: install demo test test-fast bench paraview clean studies validate chart batch mindeps mutants
 
 # then every kind of scene's kernels compiled into the cache, so that a first run starts
 # stepping at once (a no-op once done for these sources)
@@ -63,6 +63,11 @@ bench: install
 # Reproducible reports (docs/validation.md, docs/studies.md and their pictures)
 validate: install
 	$(BIN)/python -m sphdyna.validation.run
+
+# Wrong physics against the suite: each mutant of tests/mutants.py (a physical constant off
+# by 10-20 %, the d3plot order frozen) must fail a test; writes docs/mutants.md (~1 h)
+mutants: install
+	$(BIN)/python tests/mutants.py
 
 chart: install
 	$(BIN)/python -m sphdyna.validation.run --chart

@@ -30,7 +30,9 @@ def _calls(deck, kind):
     return json.loads(r.stdout.strip().splitlines()[-1])
 
 
-@pytest.mark.parametrize("kind", sorted(DECKS))
+# the FE kind runs four decks (the others one or two): the slow tier's
+@pytest.mark.parametrize("kind", [pytest.param(k, marks=pytest.mark.slow) if k == "3-fe" else k
+                                  for k in sorted(DECKS)])
 def test_each_list_is_what_a_first_run_of_its_kind_calls(kind):
     """Both ways: every kernel (and argument types) the first run of each of the kind's
     decks calls is in the list, so that `sphdyna warm` leaves a first run nothing to
@@ -95,6 +97,7 @@ def test_compile_notes_say_the_first_compile_and_then_how_far():
     assert len(lines) == n and quiet.count == 0
 
 
+@pytest.mark.slow
 def test_warm_marks_the_cache_and_a_second_call_does_nothing():
     """`sphdyna warm` (make install runs it) goes through every list in two processes and
     leaves its marker in the keyed cache folder; the marker names the list, so a changed

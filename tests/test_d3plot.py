@@ -248,6 +248,7 @@ def test_every_state_array_is_the_vtu_state(blocks):
     assert plot.header.raw_header["nglbv"] == 6 + 7 * 2
 
 
+@pytest.mark.slow
 def test_solid_stress_and_plastic_strain(tmp_path):
     from sphdyna.validation.cases import DECKS
     r = sphdyna("run", f"{DECKS}/taylor_bar_3d.k", "--out", tmp_path, "--end-time", "2e-5",
@@ -321,6 +322,7 @@ def test_without_lasso_a_one_line_message(tmp_path):
     assert not (tmp_path / "out").exists()
 
 
+@pytest.mark.slow
 def test_a_restarted_run_continues_the_family(blocks, tmp_path):
     """Stopped at 5 ms (a checkpoint at the end) and restarted to 10 ms: the same d3plot
     states as the uninterrupted run, bit for bit."""
@@ -586,17 +588,31 @@ def test_rigid_and_deformable_shells_together(tmp_path):
     _close(a[A.node_displacement][-1][nsph:], surf.points)
 
 
-def test_a_node_of_a_rigid_and_a_deformable_part_is_refused(tmp_path):
+def test_a_node_of_a_rigid_and_a_deformable_part_is_written_once(tmp_path):
     """rotor_bird.k as written: the blade's root nodes 1 and 2 are also the hub's (two
-    copies here, at one place: the hub carries the blade's); a d3plot holds one node per
-    id and the writer does not merge them: one line, nothing written."""
+    copies here, at one place: the hub carries the blade's). The file holds each node id
+    once; the hub's face and the blade's shell both name nodes 1 and 2 as the deck does,
+    and every node of the file is where the surfaces' VTU puts it, in every state."""
     r = sphdyna("run", os.path.join(DECKS, "rotor_bird.k"), "--out", tmp_path / "o",
                 "--format", "vtu,d3plot")
-    assert r.returncode == 2, r.stderr
-    assert ("--format d3plot: node 1 is a node of rigid part 2 and of deformable part 1"
-            in r.stderr), r.stderr
-    assert len(r.stderr.strip().splitlines()) == 1 and "Traceback" not in r.stderr
-    assert not (tmp_path / "o").exists()
+    assert r.returncode == 0, r.stderr
+    a = lasso.D3plot(str(tmp_path / "o" / "rotor_bird.d3plot")).arrays
+    ids = a[A.node_ids]
+    assert np.unique(ids).size == ids.size
+    shells = _deck_cards(os.path.join(DECKS, "rotor_bird.k"), "*ELEMENT_SHELL", 6)
+    np.testing.assert_array_equal(ids[a[A.element_shell_node_indexes]],
+                                  shells[np.argsort(shells[:, 1] != 2), 2:])   # hub first
+    nsph = a[A.sph_node_indexes].size
+    surf = read_pvd(tmp_path / "o" / "rotor_bird_surfaces.pvd")
+    assert len(surf) == len(a[A.global_timesteps]) == 2   # the start and the end
+    for k, (_, path) in enumerate(surf):
+        m = meshio.read(path)
+        nid = m.point_data["node_id"].astype(np.int64)
+        assert set(nid) == set(ids[nsph:])        # the VTU draws the two copies
+        row = {int(n): i for i, n in enumerate(nid)}
+        _close(a[A.node_displacement][k][nsph:], m.points[[row[int(n)] for n in ids[nsph:]]])
+    moved = a[A.node_displacement][-1][nsph:] - a[A.node_displacement][0][nsph:]
+    assert np.abs(moved[np.isin(ids[nsph:], [1, 2])]).max() > 1e-3   # the hub turned
 
 
 @pytest.mark.parametrize("nip, mid", [(3, [1]), (4, [1, 2]), (5, [2])])
@@ -636,6 +652,7 @@ def test_solid_rows_as_the_deck_writes_them():
     np.testing.assert_array_equal(deck_solids(run), rows)
 
 
+@pytest.mark.slow
 def test_a_restarted_fe_run_continues_the_family(plate, tmp_path):
     """The plate run stopped at 1 ms and restarted to its end: the same d3plot states as
     the uninterrupted run, bit for bit (the parts' mass shares are taken again from the

@@ -199,6 +199,7 @@ def _ratio_without_damping(t, g, D):
     return 0.5 * v * v / (g * fall)
 
 
+@pytest.mark.slow
 def test_control_energy_rylen_decides_whether_damping_is_in_the_ratio(tmp_path):
     for rylen, name in ((2, "in.k"), (1, "out.k")):
         deck, g, D = _falling_block(tmp_path, name=name, T=0.2, energy=f10(1, 2, 1, rylen))

@@ -251,6 +251,7 @@ def test_segment_set_master_takes_the_faces_it_names(tmp_path):
     assert "Traceback" not in r.stderr
 
 
+@pytest.mark.slow
 def test_a_restarted_contact_run_is_the_straight_run(tmp_path):
     """fe_contact_plate.k run to 1 ms with a checkpoint, restarted to 2 ms: its rcforc and
     glstat are the uninterrupted run's, bit for bit, through the impact."""

@@ -133,6 +133,7 @@ def test_struck_bar_period(elform):
     assert abs(period / (4.0 / c) - 1.0) < 0.03
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("elform,ihq,nz", [(2, 1, 4), (1, 5, 8)])
 def test_cantilever_tip_deflection(elform, ihq, nz):
     """A cantilever (L 2, h = b = 0.25, nu = 0, 32 elements long, one wide, nz deep), tip

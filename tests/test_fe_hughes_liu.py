@@ -66,6 +66,7 @@ def test_cantilever_first_period_against_euler_bernoulli():
     assert abs(err) < 0.015
 
 
+@pytest.mark.slow
 def test_cantilever_static_tip_load_against_beam_theory():
     """The strip above under a tip force P, brought to rest by mass-proportional damping
     (1.4 times the first frequency over two periods: the first mode's error

@@ -25,6 +25,11 @@ ROOT = os.path.dirname(HERE)
 SOURCES = sorted(glob.glob(os.path.join(ROOT, "decks", "*.k")) +
                  glob.glob(os.path.join(HERE, "decks", "*.k")))
 PER_DECK = 400
+# the fast tier takes each deck's first FAST cases, the slow tier (CI) the rest, so the whole
+# suite still runs all PER_DECK and the edit-test loop stays short
+FAST = 40
+TIERS = [pytest.param(range(0, FAST), id="fast"),
+         pytest.param(range(FAST, PER_DECK), id="rest", marks=pytest.mark.slow)]
 
 JUNK = ["", "abc", "nan", "inf", "1e999", "-1e999", "1e300", "-1e300", "1.7e308", "1.5", "-1",
         "0", "-0", "1e-320",
@@ -65,8 +70,9 @@ def outcome(path):
     return r
 
 
+@pytest.mark.parametrize("cases", TIERS)
 @pytest.mark.parametrize("source", SOURCES, ids=os.path.basename)
-def test_mutated_decks_get_a_clear_answer(tmp_path, source):
+def test_mutated_decks_get_a_clear_answer(tmp_path, source, cases):
     rng = random.Random(os.path.basename(source))
     text = open(source, encoding="utf-8").read()
     # includes and user modules resolve next to the mutated copy as next to the original
@@ -75,8 +81,10 @@ def test_mutated_decks_get_a_clear_answer(tmp_path, source):
             os.symlink(os.path.join(os.path.dirname(source), name), tmp_path / name)
     passes = outcome(source).exit_code == 0
     codes = {0: 0, 2: 0}
-    for case in range(PER_DECK):
-        bad = mutate(text, rng)
+    for case in range(cases.stop):
+        bad = mutate(text, rng)   # the same sequence in both tiers: draw, then skip
+        if case < cases.start:
+            continue
         path = tmp_path / f"case{case}.k"
         # "\xe9" stands for a raw latin-1 byte (not UTF-8), the rest is written as UTF-8
         path.write_bytes(bad.encode("utf-8").replace("\xe9".encode("utf-8"), b"\xe9"))
@@ -91,6 +99,9 @@ def test_mutated_decks_get_a_clear_answer(tmp_path, source):
         if r.exit_code == 2:
             assert r.stderr.startswith("sphdyna: error: ") or "warning: " in r.stderr
         codes[r.exit_code] += 1
-    assert sum(codes.values()) == PER_DECK
+    assert sum(codes.values()) == len(cases)
     # the mutations reach past the reader: some mutants of a deck that passes still pass
-    assert codes[2] > PER_DECK // 4 and (codes[0] > 0 or not passes), codes
+    # (over the slow tier's 360; the fast tier's 40 are too few to ask for both outcomes)
+    assert codes[2] > len(cases) // 4, codes
+    if len(cases) > FAST:
+        assert codes[0] > 0 or not passes, codes

@@ -46,6 +46,7 @@ def run(tmp_path_factory):
     return out / "tank_rigid_container_2d.pvd"
 
 
+@pytest.mark.slow
 def test_spheres_of_h_and_of_0_3_h(run, tmp_path):
     _, small = _picture([run], tmp_path / "small.png")
     img, big = _picture([run, "--raw-h", "--field", "velocity"], tmp_path / "big.png")
@@ -70,6 +71,7 @@ def dam(tmp_path_factory):
     return out / "dam_break_2d.pvd"
 
 
+@pytest.mark.slow
 def test_readme_picture_has_visible_particles_and_a_fitted_camera(dam, tmp_path):
     """The README's command on the demo run: spheres of 0.3 h are about a pixel wide there,
     so each particle is also a dot of 4 pixels (--min-px 0: spheres only), and the camera

@@ -227,6 +227,7 @@ def test_rerun_clears_its_own_old_files_only(tmp_path):
         ["w_0000.vtu", "w_0001.vtu", "w_0002.vtu"]
 
 
+@pytest.mark.slow
 def test_output_interval_never_sets_the_step(tmp_path):
     """D3PLOT DT 1e-12 and GLSTAT DT 1e-9 on a deck whose step is ~1e-6: one state and one
     row per cycle at most, and the same cycles as with no output request at all."""

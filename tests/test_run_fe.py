@@ -78,6 +78,7 @@ def test_contact_with_a_deformable_part_as_slave_is_refused(tmp_path):
     assert "Traceback" not in r.stderr
 
 
+@pytest.mark.slow
 def test_a_restarted_structure_run_is_the_straight_run(tmp_path):
     """Run to 0.02 s, restart to 0.04 s: every surfaces state and glstat row is the
     uninterrupted run's, bit for bit (the checkpoint holds the elements' stresses and the
@@ -114,6 +115,7 @@ print("RESULT", d.GetNumberOfCells(), d.GetNumberOfPoints(),
 
 @pytest.mark.skipif(shutil.which("pvpython") is None and not os.environ.get("CI"),
                     reason="pvpython not installed (make test installs it)")
+@pytest.mark.slow
 def test_paraview_reads_the_structure_series(tmp_path):
     """Real ParaView's PVD reader opens the shells' series: 32 quads over 51 nodes with
     their cell arrays."""

@@ -123,6 +123,7 @@ def test_bad_history_ids_are_refused(tmp_path, card, line, message):
     assert message in r.stderr and "bad.k:" in r.stderr and card in r.stderr
 
 
+@pytest.mark.slow
 def test_sphout_of_a_solid_has_its_stress(tmp_path):
     """The Taylor bar's SPHOUT for three particles: the stress (deviator less p) and the
     plastic strain of the VTU state of the same cycle."""

@@ -48,6 +48,7 @@ def _with_dumps(tmp_path, cycl):
     return deck
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("cycl", [None, 0])
 def test_finished_run_goes_on_to_a_later_end_time(straight, tmp_path, cycl):
     """As LS-DYNA's dump at normal termination: a finished run writes its checkpoint with no
@@ -71,6 +72,7 @@ def test_finished_run_goes_on_to_a_later_end_time(straight, tmp_path, cycl):
     assert open(out / "dam_break_2d.log").read().count("restart from") == 1
 
 
+@pytest.mark.slow
 def test_sigterm_writes_a_checkpoint_to_go_on_from(straight, tmp_path):
     out = tmp_path / "o"
     env = dict(os.environ)
@@ -91,6 +93,7 @@ def test_sigterm_writes_a_checkpoint_to_go_on_from(straight, tmp_path):
     _same_states(straight, out)
 
 
+@pytest.mark.slow
 def test_killed_run_goes_on_from_its_last_dump(straight, tmp_path):
     """*DATABASE_BINARY_D3DUMP every 50 cycles; the run is killed (no chance to write a
     checkpoint then): the restart goes on from the last dump, and the states and rows

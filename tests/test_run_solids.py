@@ -440,6 +440,7 @@ def assert_same_law(runs, name):
     assert_same_answer(ref, run, rtol=0.0, scale=mu_max, v_scale=50.0)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", [n for n in CARDS if n != "mat003"])
 def test_every_plastic_card_gives_the_same_answer(plastic_runs, name):
     assert_same_law(plastic_runs, name)
@@ -464,6 +465,7 @@ def plastic_runs_3d(tmp_path_factory):
     return out
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", [n for n in CARDS if n != "mat003"])
 def test_every_plastic_card_gives_the_same_answer_in_3d(plastic_runs_3d, name):
     assert_same_law(plastic_runs_3d, name)

@@ -32,6 +32,7 @@ def tank2d(tmp_path_factory):
     return S.run_containers(str(tmp_path_factory.mktemp("tank2d")), dim=2)
 
 
+@pytest.mark.slow
 def test_shell_container_matches_its_symmetry_plane_twin_2d(tank2d):
     """The still-water tank in a fixed rigid container met by contact settles to the
     height of the same tank between symmetry planes (measured: 1.6e-6 apart; band 1e-5),
@@ -54,6 +55,7 @@ def test_shell_container_matches_its_symmetry_plane_twin_3d(tmp_path):
     assert shells["floor_force"] == pytest.approx(shells["weight"], rel=1e-3)
 
 
+@pytest.mark.slow
 def test_container_study_deck_with_rigid_shells(tmp_path):
     """decks/container_varying_h_2d.k as shipped beside its twin whose
     *BOUNDARY_SPH_SYMMETRY_PLANE walls are a rigid shell container: the same height
@@ -169,6 +171,7 @@ def test_projectile_on_a_free_plate_keeps_momentum(tmp_path):
     assert res["plate_v"] < -0.3 * 100.0      # the plate, as heavy as the water, is thrown
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("v,vx,thickness", [(2000.0, 0.0, 1e-6), (100.0, 1500.0, 1e-5)])
 def test_no_particle_crosses_a_thin_plate(tmp_path, v, vx, thickness):
     """Head on at 2,000 m/s against a plate 1 um thick, and a jet grazing it at 1,500 m/s:
@@ -300,6 +303,7 @@ def _first_contact_force(tmp_path, name, e=3.0e6, soft=0, control=""):
     return float(first["fz"])
 
 
+@pytest.mark.slow
 def test_contact_stiffness_follows_soft(tmp_path):
     """SOFT 0: each particle is pushed by SLSFAC x K A^2 / V x depth (LS-DYNA's solid-face
     penalty; K = E / 3 (1 - 2 PR) = 1e6, the face A = 1 of a cube of V = 1): 16 x 0.1 x 1e6
@@ -339,6 +343,7 @@ def test_part_inertia_gives_mass_centre_and_start_velocity(tmp_path):
         assert float(row["x"]) == pytest.approx(0.5 + 2.0 * t, rel=1e-9)
 
 
+@pytest.mark.slow
 def test_tp3_style_rotor_carries_its_hughes_liu_blade(tmp_path):
     """tests/decks/rotor_bird.k, modelled on the public SPH bird-strike deck "TP 3": a
     rigid hub (*PART_INERTIA, CMO 1 holding all but the spin, spun at -546.64 rad/s by

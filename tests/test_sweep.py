@@ -53,6 +53,7 @@ def swept(tmp_path_factory):
     return d, deck, r
 
 
+@pytest.mark.slow
 def test_a_sweep_of_four_runs_one_failing(swept):
     d, deck, r = swept
     # the failed run is reported and is the sweep's exit status; the others ran
@@ -98,6 +99,7 @@ def test_the_sweep_chart(swept):
     assert np.unique(img.reshape(-1, img.shape[-1]), axis=0).shape[0] > 10   # not blank
 
 
+@pytest.mark.slow
 def test_resume_keeps_finished_runs(swept, tmp_path):
     d, deck, _ = swept
     out = tmp_path / "s"
@@ -149,6 +151,7 @@ def test_plot_a_missing_column(swept):
     assert r.returncode == 2 and "has no column 'nope'" in r.stderr, r.stderr
 
 
+@pytest.mark.slow
 def test_make_pattern_rule(tmp_path):
     """`make -f Makefile -j2 batch RUNS="good bad"` from the decks' own folder: the good run
     gets its marker, the failed one none (and make fails); touching the include makes the

@@ -231,6 +231,7 @@ def test_elastic_gate_tip_against_antoci(tmp_path):
     assert r["leaked"] == 0
 
 
+@pytest.mark.slow
 def test_the_chart_is_a_sweep_with_the_cases_own_measures(tmp_path):
     """make chart's runs are sweep jobs (sphdyna.sweep.run_jobs, as `sphdyna sweep`): every
     case x resolution x h option, and a job's measure equals the case's own function on

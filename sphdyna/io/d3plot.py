@@ -209,12 +209,15 @@ def _owner(nid, ids, cells):
 
 def refusal(st):
     """Why the scene cannot be written as a d3plot (one line), or None. A d3plot holds each
-    node id once; a node of a rigid part that is also a deformable part's node (a blade's
-    root on its hub) is two copies here, the rigid part's and the deformable part's (which
-    the body carries, fe/tied.py), and the writer does not merge them into one yet."""
+    node id once. A node of a rigid part that is also a deformable part's node (a blade's
+    root on its hub) is two copies here at one place, the body carrying the deformable
+    part's (fe/tied.py): the file holds it once, as the rigid part's node. A particle that
+    is also a part's node has no one place and is refused."""
     groups = _node_owners(st)
     for a in range(len(groups)):
         for b in range(a + 1, len(groups)):
+            if {groups[a][0], groups[b][0]} == {"rigid", "fe"}:
+                continue
             both = np.intersect1d(groups[a][1], groups[b][1])
             if both.size:
                 nid = int(both[0])
@@ -224,19 +227,32 @@ def refusal(st):
     return None
 
 
+def _fe_rows(fe_ids, earlier, base):
+    """(the file's row of each FE node, which FE nodes are new to the file): a node whose
+    id the file holds already (a rigid part's node that the body carries) is that row, the
+    others follow from ``base`` in their own order."""
+    fe_ids = np.asarray(fe_ids, dtype=np.int64)
+    old = np.isin(fe_ids, earlier)
+    order = np.argsort(earlier, kind="stable")
+    rows = np.empty(fe_ids.size, dtype=np.int64)
+    rows[old] = order[np.searchsorted(earlier, fe_ids[old], sorter=order)]
+    rows[~old] = base + np.arange(int((~old).sum()))
+    return rows, ~old
+
+
 class _Deformable:
     """The deformable parts' elements in the file: shells (in block order) and solids over
-    the FE nodes, which are the file's nodes from ``base`` on; each part's share of each
+    the FE nodes, whose rows in the file's nodes are ``rows``; each part's share of each
     node's mass (its elements' lumped corner masses over the node's), for the part sums."""
 
-    def __init__(self, fe, base, index, pids):
+    def __init__(self, fe, rows, index, pids):
         self.pids = [int(p) for p in pids]
         row = {p: k for k, p in enumerate(self.pids)}
         self.part = []            # per block: each element's row in pids
         self.share = np.zeros((len(self.pids), fe.node_ids.size))
         sh, so = ([b for b in fe.blocks if b.kind == kind] for kind in ("shell", "solid"))
-        self.shells = self._cells(sh, base, index, 4)
-        self.solids = self._cells(so, base, index, 8)
+        self.shells = self._cells(sh, rows, index, 4)
+        self.solids = self._cells(so, rows, index, 8)
         for b in fe.blocks:
             el = b.elements
             corner = el.corner_masses(fe.x0) if b.kind == "shell" else el.mass0 / 8.0
@@ -248,12 +264,12 @@ class _Deformable:
         self.share /= np.where(total > 0, total, 1.0)
 
     @staticmethod
-    def _cells(blocks, base, index, width):
+    def _cells(blocks, rows, index, width):
         if not blocks:
             return None
         conn = [b.elements.conn if width == 4 else deck_solids(b.elements.conn)
                 for b in blocks]
-        return (np.concatenate(conn) + base,
+        return (rows[np.concatenate(conn)],
                 np.array([index[int(p)] for b in blocks for p in b.pid], dtype=np.int64),
                 np.concatenate([b.eid for b in blocks]))
 
@@ -338,10 +354,11 @@ class D3plotSeries:
         self.rigid = self._rigid(shells, index, nodes, ids)
         self.fe = None
         if fe is not None:
-            self.fe = _Deformable(fe, sum(x.shape[0] for x in nodes), index,
-                                  [p for p, _ in fe_parts])
-            nodes.append(fe.x0)
-            ids.append(fe.node_ids)
+            rows, self.fe_new = _fe_rows(fe.node_ids, np.concatenate(ids),
+                                         sum(x.shape[0] for x in nodes))
+            self.fe = _Deformable(fe, rows, index, [p for p, _ in fe_parts])
+            nodes.append(fe.x0[self.fe_new])
+            ids.append(np.asarray(fe.node_ids)[self.fe_new])
         self.x0 = np.concatenate(nodes).astype(np.float64)
         self.node_ids = np.concatenate(ids)
         if np.unique(self.node_ids).size != self.node_ids.size:
@@ -464,10 +481,10 @@ class D3plotSeries:
             pos.append(_pad3(shell_x))
             vel.append(_pad3(shell_v))
             acc.append(np.zeros((shell_x.shape[0], 3)))
-        if self.fe is not None:
-            pos.append(fe.x)
-            vel.append(fe.v)
-            acc.append(fe.a)
+        if self.fe is not None:    # a node the body carries is written as the body's
+            pos.append(fe.x[self.fe_new])
+            vel.append(fe.v[self.fe_new])
+            acc.append(fe.a[self.fe_new])
         # d3plot's "displacement" holds the coordinates
         a[A.node_displacement] = np.concatenate(pos)[None]
         a[A.node_velocity] = np.concatenate(vel)[None]
