@@ -365,7 +365,7 @@ def test_vtu_states_carry_component_names_and_part_titles(blocks):
     m = meshio.read(states[-1][1])
     assert sorted(m.field_data) == names
     np.testing.assert_array_equal(vtk_to_numpy(vel), m.point_data["velocity"])
-    assert 'compressor="vtkZLibDataCompressor"' in open(states[-1][1]).read(400)
+    assert b'<AppendedData encoding="raw">' in open(states[-1][1], "rb").read()
 
 
 # ---- deformable parts: shells and solids -------------------------------------------------

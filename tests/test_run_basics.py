@@ -40,9 +40,9 @@ def test_series_has_every_state_and_stable_names(dam_run):
     for t, want in zip(times, [0.0, 0.02, 0.04, 0.05]):
         assert want <= t < want + dt * 1.000001, (t, want, dt)
     assert not (out / "dam_break_2d.partial.pvd").exists()
-    # written zlib-compressed (ParaView reads it: test_paraview_reads_the_series)
+    # written raw appended binary (ParaView reads it: test_paraview_reads_the_series)
     with open(states[-1][1], "rb") as fh:
-        assert b'compressor="vtkZLibDataCompressor"' in fh.read(4096)
+        assert b'<AppendedData encoding="raw">' in fh.read()
     for _, f in states:
         m = meshio.read(f)
         assert set(NAMES) <= set(m.point_data)

@@ -3,14 +3,17 @@
 Every file is written beside its final name and renamed into place, so a reader (or a crash,
 or Ctrl-C) never sees half a file; the PVD is rewritten after each state and so always lists
 exactly the states that exist. Its time of each state is the state's own time.
+
+A state is VTK's XML UnstructuredGrid with its arrays appended raw (write_vtu says why),
+written here directly; meshio (which the tests and the tools read states with) reads it.
 """
 from __future__ import annotations
 
 import os
 import re
+import zlib
 from xml.sax.saxutils import quoteattr
 
-import meshio
 import numpy as np
 
 from .glstat import clean_time
@@ -25,33 +28,30 @@ COMPONENTS = {name: ("x", "y", "z") for name in ("velocity", "displacement", "ac
 COMPONENTS.update({name: ("xx", "yy", "zz", "xy", "yz", "zx")
                    for name in ("stress", "strain_rate", "stress_rate")})
 
-
-def _labelled(text, titles):
-    """The XML meshio wrote, with each known array's component names and the part titles
-    added. A title is field data named "part PID: TITLE" holding the part id (ParaView's
-    Information panel lists the names): a VTK string array would say it more directly, but
-    meshio cannot read one."""
-    def names(m):
-        comps = COMPONENTS.get(m.group(2))
-        if comps is None or f'NumberOfComponents="{len(comps)}"' not in m.group(0):
-            return m.group(0)
-        extra = "".join(f' ComponentName{i}="{c}"' for i, c in enumerate(comps))
-        return m.group(1) + extra + m.group(3)
-    text = re.sub(r'(<DataArray [^>]*Name="([^"]+)"[^>]*?)(\s*format="binary">)', names, text)
-    if titles:
-        rows = [f'<DataArray type="Int64" Name={quoteattr(f"part {int(p)}: {t}".strip())} '
-                f'NumberOfTuples="1" format="ascii">{int(p)}</DataArray>' for p, t in titles]
-        block = "<FieldData>\n" + "\n".join(rows) + "\n</FieldData>\n"
-        text = text.replace("<Piece ", block + "<Piece ", 1)
-    return text
+#: VTK's type name of each numpy kind and item size the states hold
+_VTK_TYPE = {(k, s): f"{name}{8 * s}" for k, name in (("f", "Float"), ("i", "Int"),
+                                                      ("u", "UInt"))
+             for s in (1, 2, 4, 8) if (k, s) not in (("f", 1), ("f", 2))}
+#: VTK's cell type of a polygon row of k points (vertex, line, triangle, quad, hexahedron)
+_CELL_TYPE = {1: 1, 2: 3, 3: 5, 4: 9, 8: 12}
+#: VTK's default block size of compressed arrays (its readers take any)
+_BLOCK = 1 << 15
 
 
-def write_vtu(path, points, point_data, cells=None, cell_data=None, titles=None):
-    """points float[N, 2 or 3]; point_data name -> array[N] or array[N, k]; cells: None
-    (one vertex per point, the particles) or rows of point indices, -1 padded (the polygons
-    of a surface: 2 a line, 3 a triangle, 4 a quad; 8 a hexahedron), with cell_data
-    name -> array[C];
-    titles: [(part id, title)] carried as field data."""
+def _array(arr):
+    """arr as a C-ordered little-endian buffer VTK has a type for (bool as UInt8): a view
+    of the caller's array whenever it already is one."""
+    arr = np.asarray(arr)
+    if arr.dtype == bool:
+        arr = arr.view(np.uint8)
+    if (arr.dtype.kind, arr.dtype.itemsize) not in _VTK_TYPE:
+        raise TypeError(f"a VTU array cannot hold {arr.dtype}")
+    return np.ascontiguousarray(arr, dtype=arr.dtype.newbyteorder("<"))
+
+
+def _point_arrays(points, point_data):
+    """(points [N, 3] float64, {name: array}): 2D points and 2-column vectors get z = 0."""
+    points = np.asarray(points, dtype=np.float64)
     n = points.shape[0]
     if points.shape[1] == 2:
         points = np.column_stack([points, np.zeros(n)])
@@ -59,33 +59,136 @@ def write_vtu(path, points, point_data, cells=None, cell_data=None, titles=None)
     for name, arr in point_data.items():
         arr = np.asarray(arr)
         if arr.ndim == 2 and arr.shape[1] == 2:  # vectors of a 2D run get z = 0 for ParaView
-            arr = np.column_stack([arr, np.zeros(n)])
-        if arr.dtype == bool:
-            arr = arr.astype(np.uint8)
-        data[name] = np.ascontiguousarray(arr)
-    kw = {}
+            arr = np.column_stack([arr, np.zeros(n, dtype=arr.dtype)])
+        data[name] = _array(arr)
+    return _array(points), data
+
+
+def _cell_arrays(n, cells, cell_data):
+    """(connectivity, offsets, types, {name: array}): one vertex per point when cells is
+    None, else the rows of each size (-1 padded) grouped by kind, lines, triangles, quads
+    then hexahedra, as meshio groups them, their cell data in the same order. Rows of any
+    other size are left out."""
     if cells is None:
-        blocks = [("vertex", np.arange(n, dtype=np.int64).reshape(-1, 1))]
-    else:
-        blocks, per = [], {}
-        size = (cells >= 0).sum(axis=1)
-        for k, kind in ((2, "line"), (3, "triangle"), (4, "quad"), (8, "hexahedron")):
-            rows = np.flatnonzero(size == k)
-            if rows.size:
-                blocks.append((kind, np.ascontiguousarray(cells[rows, :k])))
-                for name, arr in (cell_data or {}).items():
-                    per.setdefault(name, []).append(np.ascontiguousarray(np.asarray(arr)[rows]))
-        kw["cell_data"] = per
-    mesh = meshio.Mesh(np.ascontiguousarray(points, dtype=np.float64), blocks,
-                       point_data=data, **kw)
+        return (np.arange(n, dtype=np.int64), np.arange(1, n + 1, dtype=np.int64),
+                np.ones(n, np.uint8), {})
+    cells = np.asarray(cells, dtype=np.int64)
+    size = (cells >= 0).sum(axis=1)
+    rows, conn = [], []
+    for k in (2, 3, 4, 8):
+        r = np.flatnonzero(size == k)
+        rows.append(r)
+        conn.append(cells[r, :k].ravel())
+    rows = np.concatenate(rows)
+    sizes = size[rows]
+    types = np.zeros(len(rows), np.uint8)
+    for k, t in _CELL_TYPE.items():
+        types[sizes == k] = t
+    data = {name: _array(np.asarray(arr)[rows]) for name, arr in (cell_data or {}).items()}
+    return _array(np.concatenate(conn)), np.cumsum(sizes, dtype=np.int64), types, data
+
+
+class _Appended:
+    """The appended block: each array's bytes after its UInt64 header (its byte count, or
+    with zlib the block table), the offsets the DataArray elements point at, in order."""
+
+    def __init__(self, compress):
+        self.compress = compress
+        self.chunks = []
+        self.offset = 0
+
+    def add(self, arr):
+        """The DataArray's offset (in the appended block) of arr, added to the block."""
+        at = self.offset
+        raw = arr.reshape(-1).view(np.uint8)
+        if self.compress:
+            blocks = [zlib.compress(raw[i:i + _BLOCK], 1) for i in range(0, raw.size, _BLOCK)]
+            last = raw.size - (len(blocks) - 1) * _BLOCK if blocks else 0
+            head = np.array([len(blocks), _BLOCK, last] + [len(b) for b in blocks], "<u8")
+            self.chunks += [head.tobytes(), *blocks]
+            self.offset += head.nbytes + sum(len(b) for b in blocks)
+        else:
+            self.chunks += [np.array([raw.size], "<u8").tobytes(), raw]
+            self.offset += 8 + raw.size
+        return at
+
+
+def _data_array(block, name, arr, labels=True):
+    """The DataArray element of arr, its data added to the appended block."""
+    attrs = f'type="{_VTK_TYPE[arr.dtype.kind, arr.dtype.itemsize]}" Name={quoteattr(name)}'
+    if arr.ndim == 2:
+        attrs += f' NumberOfComponents="{arr.shape[1]}"'
+        comps = COMPONENTS.get(name) if labels else None
+        if comps is not None and len(comps) == arr.shape[1]:
+            attrs += "".join(f' ComponentName{i}="{c}"' for i, c in enumerate(comps))
+    return f'<DataArray {attrs} format="appended" offset="{block.add(arr)}"/>'
+
+
+def _field_data(titles):
+    """Each part title as field data named "part PID: TITLE" holding the part id (ParaView's
+    Information panel lists the names): a VTK string array would say it more directly, but
+    meshio cannot read one."""
+    if not titles:
+        return []
+    rows = []
+    for p, t in titles:
+        # a control character would make the XML unreadable
+        name = "".join(c if c >= " " else " " for c in f"part {int(p)}: {t}".strip())
+        rows.append(f'      <DataArray type="Int64" Name={quoteattr(name)} '
+                    f'NumberOfTuples="1" format="ascii">{int(p)}</DataArray>')
+    return ["    <FieldData>", *rows, "    </FieldData>"]
+
+
+def _xml_head(points, point_data, cells, titles, block):
+    """The XML up to the appended data's first byte, every array added to block."""
+    conn, offsets, types, cdata = cells
+    lines = ['<?xml version="1.0"?>',
+             '<VTKFile type="UnstructuredGrid" version="1.0" byte_order="LittleEndian" '
+             'header_type="UInt64"' + (' compressor="vtkZLibDataCompressor"'
+                                       if block.compress else "") + ">",
+             "  <UnstructuredGrid>", *_field_data(titles),
+             f'    <Piece NumberOfPoints="{points.shape[0]}" NumberOfCells="{types.size}">',
+             "      <Points>", "        " + _data_array(block, "Points", points, False),
+             "      </Points>", "      <Cells>"]
+    lines += ["        " + _data_array(block, name, arr, False) for name, arr in
+              (("connectivity", conn), ("offsets", offsets), ("types", types))]
+    lines.append("      </Cells>")
+    for tag, data in (("PointData", point_data), ("CellData", cdata)):
+        if data:
+            lines += [f"      <{tag}>",
+                      *("        " + _data_array(block, k, v) for k, v in data.items()),
+                      f"      </{tag}>"]
+    lines += ["    </Piece>", "  </UnstructuredGrid>", '  <AppendedData encoding="raw">',
+              "   _"]
+    # non-ASCII titles or names as character references: the XML itself stays ASCII
+    return "\n".join(lines).encode("ascii", "xmlcharrefreplace")
+
+
+def write_vtu(path, points, point_data, cells=None, cell_data=None, titles=None, *,
+              compress=False):
+    """points float[N, 2 or 3]; point_data name -> array[N] or array[N, k]; cells: None
+    (one vertex per point, the particles) or rows of point indices, -1 padded (the polygons
+    of a surface: 2 a line, 3 a triangle, 4 a quad; 8 a hexahedron), with cell_data
+    name -> array[C];
+    titles: [(part id, title)] carried as field data.
+
+    Every array goes to the file straight from its buffer as raw appended binary, the form
+    VTK reads fastest (no decoding, no inflating). Measured by ``python -m bench.vtu`` (a 3D
+    state of 1e5 particles, 15 point arrays): 12 ms and 24.2 MB raw; 508 ms and 18.5 MB
+    with ``compress=True`` (zlib at its fastest level: float data hardly compresses); the
+    meshio writer before, zlib at its default level in base64, 0.96 s and 24.6 MB. So raw:
+    a quarter more disk is worth 40x less time on the step's path.
+    """
+    pts, data = _point_arrays(points, point_data)
+    block = _Appended(compress)
+    head = _xml_head(pts, data, _cell_arrays(pts.shape[0], cells, cell_data), titles, block)
     tmp = f"{path}.part"
-    # zlib-compressed binary: about half the size (3,200 particles: 1.06 MB -> 0.58 MB, 2.5 ->
-    # 19 ms a state)
-    meshio.write(tmp, mesh, file_format="vtu", binary=True, compression="zlib")
-    with open(tmp, encoding="ascii") as fh:
-        text = _labelled(fh.read(), titles)
-    with open(tmp, "w", encoding="ascii") as fh:
-        fh.write(text)
+    with open(tmp, "wb") as fh:
+        fh.write(head)
+        for chunk in block.chunks:
+            fh.write(chunk)
+        # meshio's reader finds the data's end by this newline
+        fh.write(b"\n  </AppendedData>\n</VTKFile>\n")
     _replace(tmp, path)
 
 
