@@ -2,7 +2,7 @@
 import importlib
 import sys
 
-SUITES = ["bench.deck_read", "bench.grid", "bench.step"]
+SUITES = ["bench.deck_read", "bench.grid", "bench.step", "bench.vtu"]
 
 if __name__ == "__main__":
     names = sys.argv[1:] or SUITES

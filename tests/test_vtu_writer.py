@@ -180,3 +180,18 @@ def test_paraview_reads_them(tmp_path):
         np.testing.assert_array_equal(got[f"s:cd:{name}"], padded(arr, 3)[order])
     for tag in "ps":
         assert list(got[tag + ":titles"]) == [f"part {p}: {t}" for p, t in TITLES]
+
+
+def test_short_writes_and_few_buffers_a_call(tmp_path, monkeypatch):
+    """A system that takes a few buffers per call and writes only part of them (as it
+    may) still gets every byte, in order."""
+    from sphdyna.io import vtu
+    if not hasattr(os, "writev"):
+        pytest.skip("no writev here")
+    def short(fd, buffers):  # the first 777 bytes of what was asked, across buffers
+        return os.write(fd, b"".join(bytes(b) for b in buffers)[:777])
+    monkeypatch.setattr(vtu, "_IOV_MAX", 3)
+    monkeypatch.setattr(vtu.os, "writev", short)
+    x, data = particles(3, n=300)
+    write_vtu(tmp_path / "s.vtu", x, data, titles=TITLES)
+    check_common(tmp_path / "s.vtu", x, data, 3)

@@ -38,6 +38,18 @@ _CELL_TYPE = {1: 1, 2: 3, 3: 5, 4: 9, 8: 12}
 _BLOCK = 1 << 15
 
 
+def _iov_max():
+    """The most buffers one writev takes: the system's IOV_MAX (1024 on Linux), else
+    POSIX's least."""
+    try:
+        return max(16, min(1024, os.sysconf("SC_IOV_MAX")))
+    except (AttributeError, ValueError, OSError):
+        return 16
+
+
+_IOV_MAX = _iov_max()
+
+
 def _array(arr):
     """arr as a C-ordered little-endian buffer VTK has a type for (bool as UInt8): a view
     of the caller's array whenever it already is one."""
@@ -174,22 +186,46 @@ def write_vtu(path, points, point_data, cells=None, cell_data=None, titles=None,
 
     Every array goes to the file straight from its buffer as raw appended binary, the form
     VTK reads fastest (no decoding, no inflating). Measured by ``python -m bench.vtu`` (a 3D
-    state of 1e5 particles, 15 point arrays): 12 ms and 24.2 MB raw; 508 ms and 18.5 MB
-    with ``compress=True`` (zlib at its fastest level: float data hardly compresses); the
-    meshio writer before, zlib at its default level in base64, 0.96 s and 24.6 MB. So raw:
-    a quarter more disk is worth 40x less time on the step's path.
+    state of 1e5 particles, 15 point arrays, on 2 shared cores): 9-12 ms and 24.2 MB raw;
+    0.47-0.53 s and 18.5 MB with ``compress=True`` (zlib at its fastest level: float data
+    hardly compresses); the meshio writer before (zlib at its default level, base64, the
+    text read back and edited) 0.87-1.02 s and 24.6 MB. So raw: a third more disk than zlib
+    for a fiftieth of the time on the step's path.
     """
     pts, data = _point_arrays(points, point_data)
     block = _Appended(compress)
     head = _xml_head(pts, data, _cell_arrays(pts.shape[0], cells, cell_data), titles, block)
     tmp = f"{path}.part"
-    with open(tmp, "wb") as fh:
-        fh.write(head)
-        for chunk in block.chunks:
-            fh.write(chunk)
-        # meshio's reader finds the data's end by this newline
-        fh.write(b"\n  </AppendedData>\n</VTKFile>\n")
+    # meshio's reader finds the data's end by the newline after it
+    _write_chunks(tmp, [head, *block.chunks, b"\n  </AppendedData>\n</VTKFile>\n"])
     _replace(tmp, path)
+
+
+def _write_chunks(path, chunks):
+    """The chunks, one after the other, as the file at path: gathered into as few system
+    calls as the system allows (a quarter less time than a write a chunk, measured at 1e4
+    particles), or written one by one where it has no writev."""
+    if not hasattr(os, "writev"):
+        with open(path, "wb") as fh:
+            for chunk in chunks:
+                fh.write(chunk)
+        return
+    views = [memoryview(c).cast("B") for c in chunks]
+    fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o666)
+    try:
+        i = 0
+        while i < len(views):
+            done = os.writev(fd, views[i:i + _IOV_MAX])
+            if not done:
+                raise OSError(f"{path}: nothing written")
+            # a short write goes on from the first byte that did not go
+            while i < len(views) and done >= len(views[i]):
+                done -= len(views[i])
+                i += 1
+            if done:
+                views[i] = views[i][done:]
+    finally:
+        os.close(fd)
 
 
 def clear_run_files(out_dir, stem, keep=()):
