@@ -1,11 +1,12 @@
 """One VTU state written: the writer of sphdyna.io.vtu (raw appended binary, and its zlib
 form) against the meshio path it replaced, side by side in one run.
 
-The state holds what a 3D run's state carries (runner/outputs.py, engine/report.py: 15
-point arrays, 3- and 6-component vectors among them, the part titles) at 3,200, 1e4 and 1e5
-particles. The three writers take turns (A B C A B C ...), each timed over the whole write
-(the file renamed into place, as a run does); medians of 7 turns (21 at 1e4 and below). Printed: ms per state, ms per 1e4
-particles and the file's size.
+The state holds what a 3D run's state carries (sphdyna/runner/outputs.py,
+sphdyna/engine/report.py: 15 point arrays, 3- and 6-component vectors among them, the part
+titles) at 3,200, 1e4 and 1e5 particles. The three writers take turns (A B C A B C ...),
+each timed over the whole write (the file renamed into place, as a run does); medians of 7
+turns (21 at 1e4 and below).
+Printed: ms per state, ms per 1e4 particles and the file's size.
 
     .venv/bin/python -m bench.vtu [--sizes 3200,1e4,1e5] [--reps 7]
 """

@@ -195,3 +195,34 @@ def test_short_writes_and_few_buffers_a_call(tmp_path, monkeypatch):
     x, data = particles(3, n=300)
     write_vtu(tmp_path / "s.vtu", x, data, titles=TITLES)
     check_common(tmp_path / "s.vtu", x, data, 3)
+
+
+def test_offsets_meshio_could_mistake(tmp_path):
+    """meshio's raw reader renumbers the offsets one array at a time, in the order of the
+    data, and looks each up by its old number: a renumbered one can carry a later array's
+    old number. 16 hexahedra over 50 points give such a pair (a deformable slab's surfaces
+    state), read back exactly."""
+    rng = np.random.default_rng(3)
+    x = rng.random((50, 3))
+    cells = rng.integers(0, 50, (16, 8))
+    data = {"velocity": rng.random((50, 3)), "displacement": rng.random((50, 3)),
+            "node_id": np.arange(50)}
+    write_vtu(tmp_path / "s.vtu", x, data, cells, {"part_id": np.full(16, 2)}, titles=TITLES)
+    m = check_common(tmp_path / "s.vtu", x, data, 3)
+    np.testing.assert_array_equal(m.cells[0].data, cells)
+
+
+def test_many_sizes_read_back(tmp_path):
+    """Every size from 1 to 80 points, particles and hexahedra: no layout meshio misreads."""
+    rng = np.random.default_rng(4)
+    for n in range(1, 81):
+        x = rng.random((n, 3))
+        data = {"velocity": rng.random((n, 3)), "h": rng.random(n), "node_id": np.arange(n)}
+        cells = rng.integers(0, n, (1 + n // 3, 8))
+        for c in (None, cells):
+            write_vtu(tmp_path / "s.vtu", x, data, c, None if c is None else
+                      {"part_id": np.arange(len(c))}, titles=TITLES)
+            m = meshio.read(tmp_path / "s.vtu")
+            np.testing.assert_array_equal(m.points, x)
+            for name, arr in data.items():
+                np.testing.assert_array_equal(m.point_data[name], arr, err_msg=f"{n} {name}")

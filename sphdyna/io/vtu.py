@@ -102,27 +102,39 @@ def _cell_arrays(n, cells, cell_data):
 
 class _Appended:
     """The appended block: each array's bytes after its UInt64 header (its byte count, or
-    with zlib the block table), the offsets the DataArray elements point at, in order."""
+    with zlib the block table). The arrays lie in it in the reverse of their order in the
+    XML: meshio's reader renumbers the offsets one at a time in the order of the data and
+    looks each up by its old number, taking the first element in the XML that has it, and
+    a renumbered one can carry a later array's old number; with the data reversed the
+    element looked up always comes before any renumbered one. VTK reads either order."""
 
     def __init__(self, compress):
         self.compress = compress
-        self.chunks = []
-        self.offset = 0
+        self.arrays = []
 
     def add(self, arr):
-        """The DataArray's offset (in the appended block) of arr, added to the block."""
-        at = self.offset
+        """A mark standing for arr's offset in the XML until ``layout`` replaces it."""
+        self.arrays.append(arr)
+        return f"\0{len(self.arrays) - 1}\0"
+
+    def layout(self, xml):
+        """(xml with every offset in place, the chunks of the block in file order)."""
+        chunks, offsets, at = [], [0] * len(self.arrays), 0
+        for k in reversed(range(len(self.arrays))):
+            offsets[k] = at
+            for chunk in self._encoded(self.arrays[k]):
+                chunks.append(chunk)
+                at += len(chunk) if isinstance(chunk, bytes) else chunk.nbytes
+        return re.sub("\0(\\d+)\0", lambda m: str(offsets[int(m.group(1))]), xml), chunks
+
+    def _encoded(self, arr):
         raw = arr.reshape(-1).view(np.uint8)
-        if self.compress:
-            blocks = [zlib.compress(raw[i:i + _BLOCK], 1) for i in range(0, raw.size, _BLOCK)]
-            last = raw.size - (len(blocks) - 1) * _BLOCK if blocks else 0
-            head = np.array([len(blocks), _BLOCK, last] + [len(b) for b in blocks], "<u8")
-            self.chunks += [head.tobytes(), *blocks]
-            self.offset += head.nbytes + sum(len(b) for b in blocks)
-        else:
-            self.chunks += [np.array([raw.size], "<u8").tobytes(), raw]
-            self.offset += 8 + raw.size
-        return at
+        if not self.compress:
+            return [np.array([raw.size], "<u8").tobytes(), raw]
+        blocks = [zlib.compress(raw[i:i + _BLOCK], 1) for i in range(0, raw.size, _BLOCK)]
+        last = raw.size - (len(blocks) - 1) * _BLOCK if blocks else 0
+        head = np.array([len(blocks), _BLOCK, last] + [len(b) for b in blocks], "<u8")
+        return [head.tobytes(), *blocks]
 
 
 def _data_array(block, name, arr, labels=True):
@@ -152,7 +164,8 @@ def _field_data(titles):
 
 
 def _xml_head(points, point_data, cells, titles, block):
-    """The XML up to the appended data's first byte, every array added to block."""
+    """The XML up to the appended data's first byte, every array added to block (the
+    offsets still marks)."""
     conn, offsets, types, cdata = cells
     lines = ['<?xml version="1.0"?>',
              '<VTKFile type="UnstructuredGrid" version="1.0" byte_order="LittleEndian" '
@@ -172,8 +185,7 @@ def _xml_head(points, point_data, cells, titles, block):
                       f"      </{tag}>"]
     lines += ["    </Piece>", "  </UnstructuredGrid>", '  <AppendedData encoding="raw">',
               "   _"]
-    # non-ASCII titles or names as character references: the XML itself stays ASCII
-    return "\n".join(lines).encode("ascii", "xmlcharrefreplace")
+    return "\n".join(lines)
 
 
 def write_vtu(path, points, point_data, cells=None, cell_data=None, titles=None, *,
@@ -194,10 +206,13 @@ def write_vtu(path, points, point_data, cells=None, cell_data=None, titles=None,
     """
     pts, data = _point_arrays(points, point_data)
     block = _Appended(compress)
-    head = _xml_head(pts, data, _cell_arrays(pts.shape[0], cells, cell_data), titles, block)
+    head, chunks = block.layout(
+        _xml_head(pts, data, _cell_arrays(pts.shape[0], cells, cell_data), titles, block))
     tmp = f"{path}.part"
+    # non-ASCII titles or names as character references: the XML itself stays ASCII;
     # meshio's reader finds the data's end by the newline after it
-    _write_chunks(tmp, [head, *block.chunks, b"\n  </AppendedData>\n</VTKFile>\n"])
+    _write_chunks(tmp, [head.encode("ascii", "xmlcharrefreplace"), *chunks,
+                        b"\n  </AppendedData>\n</VTKFile>\n"])
     _replace(tmp, path)
 
 
