@@ -15,13 +15,15 @@ that changes what other kernels compile in starts from an empty kernel cache.
     python tests/mutants.py [--only NAME ...] [--work DIR] [--out docs/mutants.md]
 
 Writes the table of mutants, the test that caught each and the time it took to docs/mutants.md
-and exits 1 when a mutant was not caught (or no longer applies to the source).
+(the results kept in docs/mutants.json, so `--only` updates its rows) and exits 1 when a
+mutant was not caught (or no longer applies to the source).
 """
 from __future__ import annotations
 
 import argparse
 import ast
 import datetime
+import json
 import os
 import re
 import shutil
@@ -31,22 +33,34 @@ import time
 from dataclasses import dataclass, field
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-TIER = ["-m", "slow", "tests", "tests/test_oracles.py"]   # the fallback: validation tier
+# the fallback: the validation tier (the warm test recompiles the whole kernel list and
+# says nothing about the physics)
+TIER = ["-m", "slow", "tests", "tests/test_oracles.py", "--deselect",
+        "tests/test_ahead.py::test_warm_marks_the_cache_and_a_second_call_does_nothing"]
 
 
 @dataclass
 class Mutant:
     name: str
     file: str                 # relative to the repository root
-    edits: list               # [(old, new)]: each old occurs exactly once in the file
-    tests: list               # pytest ids tried first, in order
+    edits: list               # [(old, new)] in file, or [(other file, old, new)]: each old
+    tests: list               # occurs exactly once; then the pytest ids tried first, in order
     why: str = ""             # what the mutant stands for
     result: dict = field(default_factory=dict)
+
+    def changes(self):
+        """[(file, old, new)]"""
+        return [e if len(e) == 3 else (self.file, *e) for e in self.edits]
+
+    def files(self):
+        return sorted({f for f, _, _ in self.changes()})
 
 
 MUTANTS = [
     Mutant("gravity +10 %", "sphdyna/engine/setup.py",
-           [("        return self.sf * (self.curve(t)", "        return 1.1 * self.sf * (self.curve(t)")],
+           [("        return self.sf * (self.curve(t)", "        return 1.1 * self.sf * (self.curve(t)"),
+            ("sphdyna/engine/fe/model.py", "        return self.sf * (self.curve(t)",
+             "        return 1.1 * self.sf * (self.curve(t)")],
            ["tests/test_run_outputs.py::test_rwforc_of_a_settled_tank_is_its_weight",
             "tests/test_run_tank.py"],
            "every *LOAD_BODY acceleration, particles and elements"),
@@ -124,17 +138,26 @@ MUTANTS = [
 def _tracked(root):
     out = subprocess.run(["git", "ls-files", "-co", "--exclude-standard"], cwd=root,
                          capture_output=True, text=True, check=True).stdout.split("\n")
-    return [p for p in out if p and os.path.isfile(os.path.join(root, p))]
+    return [p for p in out if p and (os.path.isfile(os.path.join(root, p))
+                                     or os.path.islink(os.path.join(root, p)))]
 
 
 def _copy_tree(work):
-    """The working tree (tracked and new files, as they are now) at ``work``, mtimes kept."""
+    """The working tree (tracked and new files, as they are now) at ``work``, mtimes kept;
+    the kernel cache of an earlier copy stays (its folders are keyed by the sources), and
+    the mutants' pytest logs (.logs)."""
     if os.path.exists(work):
-        shutil.rmtree(work)
+        for name in os.listdir(work):
+            if name not in (".numba_cache", ".logs"):
+                path = os.path.join(work, name)
+                shutil.rmtree(path) if os.path.isdir(path) else os.remove(path)
     for rel in _tracked(ROOT):
-        dst = os.path.join(work, rel)
+        src, dst = os.path.join(ROOT, rel), os.path.join(work, rel)
         os.makedirs(os.path.dirname(dst), exist_ok=True)
-        shutil.copy2(os.path.join(ROOT, rel), dst)
+        if os.path.islink(src):     # decks -> sphdyna/decks: a link again, not its target
+            os.symlink(os.readlink(src), dst)
+        else:
+            shutil.copy2(src, dst)
 
 
 def _module(rel):
@@ -194,36 +217,45 @@ def _pytest(work, args, jobs):
     t0 = time.time()
     r = subprocess.run(cmd, cwd=work, env=_env(work), capture_output=True, text=True)
     failed = re.findall(r"^(?:FAILED|ERROR) (\S+)", r.stdout, flags=re.M)
+    why = re.findall(r"^(?:FAILED|ERROR) \S+ - (.*)$", r.stdout, flags=re.M)
     if r.returncode not in (0, 1) and not failed:
         failed = [f"(pytest exit {r.returncode})"]
-    return failed, time.time() - t0, r.stdout[-3000:]
+    return failed, time.time() - t0, (why[0][:200] if why else "") + "\n" + r.stdout[-6000:]
 
 
 def _apply(work, m):
-    path = os.path.join(work, m.file)
-    text = open(path).read()
-    for old, new in m.edits:
-        if text.count(old) != 1:
-            return f"does not apply: {old[:60]!r} occurs {text.count(old)} times in {m.file}"
-        text = text.replace(old, new)
-    with open(path, "w") as fh:
-        fh.write(text)
-    return None
+    """The copy's files changed as the mutant says, or why they cannot be; their texts
+    and times before, to put back."""
+    texts = {f: open(os.path.join(work, f)).read() for f in m.files()}
+    saved = {f: (texts[f], os.stat(os.path.join(work, f)).st_mtime_ns) for f in texts}
+    for f, old, new in m.changes():
+        if texts[f].count(old) != 1:
+            return f"does not apply: {old[:60]!r} occurs {texts[f].count(old)} times in {f}", {}
+        texts[f] = texts[f].replace(old, new)
+    for f, text in texts.items():
+        with open(os.path.join(work, f), "w") as fh:
+            fh.write(text)
+    return None, saved
 
 
-def _restore(work, m):
-    shutil.copy2(os.path.join(ROOT, m.file), os.path.join(work, m.file))
+def _restore(work, saved):
+    """The files as they were, times included (the kept kernels' stamps)."""
+    for f, (text, mtime) in saved.items():
+        path = os.path.join(work, f)
+        with open(path, "w") as fh:
+            fh.write(text)
+        os.utime(path, ns=(mtime, mtime))
 
 
 def run_mutant(work, m, base_key, jobs):
-    problem = _apply(work, m)
+    problem, saved = _apply(work, m)
     if problem:
         m.result = dict(caught=None, note=problem, seconds=0.0)
         return
     try:
         cache = os.path.join(work, ".numba_cache")
         key = _digest(work)
-        seeded = kernel_free_of(m.file)
+        seeded = all(kernel_free_of(f) for f in m.files())
         if seeded and base_key:
             shutil.rmtree(os.path.join(cache, key), ignore_errors=True)
             shutil.copytree(os.path.join(cache, base_key), os.path.join(cache, key))
@@ -234,25 +266,45 @@ def run_mutant(work, m, base_key, jobs):
             secs += more
             where = "tier"
         m.result = dict(caught=failed[0] if failed else None, where=where, seconds=secs,
-                        cache="kept" if seeded else "empty", tail=tail)
+                        cache="kept" if seeded else "empty", why=tail.split("\n", 1)[0])
+        slug = re.sub(r"[^a-z0-9]+", "_", m.name.lower()).strip("_")
+        os.makedirs(os.path.join(work, ".logs"), exist_ok=True)
+        with open(os.path.join(work, ".logs", f"{slug}.log"), "w") as fh:
+            fh.write(tail)
         shutil.rmtree(os.path.join(cache, key), ignore_errors=True)
     finally:
-        _restore(work, m)
+        _restore(work, saved)
+    if m.result.get("caught"):
+        # the test that failed passes on the unchanged tree, or the catch is no catch
+        again, more, tail = _pytest(work, [m.result["caught"]], 1)
+        m.result["seconds"] += more
+        if again:
+            m.result.update(caught=None, note=f"({m.result['caught']} fails on the unchanged "
+                            f"tree too: {tail.split(chr(10), 1)[0]})")
 
 
-def report(mutants, path, head):
+def report(path, results):
+    """docs/mutants.md: every mutant of MUTANTS with its latest result (``results``: name ->
+    result with the commit and date it was run at); a mutant not run yet says so."""
     lines = ["# Mutants: wrong physics against the suite", "",
-             "Generated by `make mutants` (`python tests/mutants.py`); "
-             f"{head}.", "",
+             "Generated by `make mutants` (`python tests/mutants.py`; `--only WORD` reruns "
+             "the mutants whose name has the word and keeps the others' rows).", "",
              "Each row is the engine with one change (tests/mutants.py holds the edits). "
-             "\"Caught by\" is the first test that failed with the change made; the listed "
-             "tests run first, the whole validation tier when none of them fails.", "",
-             "| mutant | what it changes | file | caught by | minutes |",
-             "|---|---|---|---|---|"]
-    for m in mutants:
-        r = m.result
+             "\"Caught by\" is the first test that failed with the change made: the listed "
+             "tests run first, the whole validation tier (`-m slow` and the closed-form "
+             "oracles) when none of them fails. Minutes on 2 shared cores, compiling "
+             "included.", "",
+             "| mutant | what it changes | files | caught by | minutes | run at |",
+             "|---|---|---|---|---|---|"]
+    for m in MUTANTS:
+        r = results.get(m.name)
+        files = ", ".join(f"`{f}`" for f in m.files())
+        if r is None:
+            lines.append(f"| {m.name} | {m.why} | {files} | not run yet | | |")
+            continue
         got = f"`{r['caught']}`" if r.get("caught") else f"**not caught** {r.get('note', '')}"
-        lines.append(f"| {m.name} | {m.why} | `{m.file}` | {got} | {r.get('seconds', 0) / 60:.1f} |")
+        lines.append(f"| {m.name} | {m.why} | {files} | {got} | "
+                     f"{r.get('seconds', 0) / 60:.1f} | {r['commit']}, {r['date']} |")
     with open(path, "w") as fh:
         fh.write("\n".join(lines) + "\n")
 
@@ -265,6 +317,8 @@ def main(argv=None):
     ap.add_argument("-j", "--jobs", type=int, default=2)
     a = ap.parse_args(argv)
     chosen = [m for m in MUTANTS if not a.only or any(w.lower() in m.name.lower() for w in a.only)]
+    commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT,
+                            capture_output=True, text=True).stdout.strip()
     _copy_tree(a.work)
     base_key = _digest(a.work)
     listed = sorted({t for m in chosen for t in m.tests})
@@ -279,12 +333,16 @@ def main(argv=None):
         r = m.result
         print(f"{m.name}: {r.get('caught') or 'NOT CAUGHT ' + r.get('note', '')} "
               f"({r['seconds'] / 60:.1f} min, kernel cache {r.get('cache', '-')})", flush=True)
-    commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT,
-                            capture_output=True, text=True).stdout.strip()
-    head = (f"commit {commit}, {datetime.date.today().isoformat()}, "
-            f"{(time.time() - t0) / 60:.0f} min on 2 cores")
-    if not a.only:
-        report(chosen, a.out, head)
+    store = os.path.splitext(a.out)[0] + ".json"
+    results = json.load(open(store)) if os.path.exists(store) else {}
+    for m in chosen:
+        results[m.name] = dict(m.result) | dict(
+            commit=commit, date=datetime.date.today().isoformat())
+    results = {k: v for k, v in results.items() if k in {m.name for m in MUTANTS}}
+    with open(store, "w") as fh:
+        json.dump(results, fh, indent=1, sort_keys=True)
+    report(a.out, results)
+    print(f"{len(chosen)} mutants in {(time.time() - t0) / 60:.0f} min: {a.out}")
     missed = [m.name for m in chosen if not m.result.get("caught")]
     if missed:
         sys.exit(f"not caught: {', '.join(missed)}")
