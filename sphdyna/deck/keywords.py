@@ -128,6 +128,10 @@ def _part_set(v):
     return _set(v, "parts")
 
 
+def _shell_set(v):
+    return _set(v, "shells")
+
+
 def _mat010(v):
     out = dict(v)
     out["eps"] = np.array([v[f"eps{i}"] for i in range(1, 17)], dtype=np.float64)
@@ -211,6 +215,8 @@ SPH_ELEMENT_ROW = (
 STEP_OPTION = "mass-scaling / step option"
 PLASTIC_STRAIN, YIELD_STRESS = "effective plastic strain", "yield stress"
 DAMPING_SCALE = "damping scale"
+LOAD_DOF = "1-3 force along x, y, z; 5-7 moment about x, y, z (shell nodes)"
+ARRIVAL = "arrival time: no pressure before it (0 only)"
 LIST8_FIELDS = tuple(I(n, default=0, doc="member id") for n in LIST8)
 RANGE8_FIELDS = tuple(I(n, default=0, doc="range begin" if n[0] == "b" else "range end")
                       for n in RANGE8)
@@ -527,6 +533,48 @@ DECLARATIONS: list[Keyword] = [
     Keyword("LOAD_BODY_PARTS", None, store=Store("value", "body_load_parts"),
             build=_body_load_parts,
             cards=(card(I("psid", required=True, doc="part set the body loads act on")),)),
+    *(Keyword(name, m.LoadNode, store=Store("list", "node_loads"), repeat=True,
+              extra={"by_set": name.endswith("_SET")},
+              cards=(card(ids, I("dof", required=True, doc=LOAD_DOF),
+                          I("lcid", required=True, doc="curve of the load against time"),
+                          R("sf", zero=True, doc="scale on the curve (0: 1)"),
+                          I("cid", doc=LOCAL_SYSTEM),
+                          I("m1", doc="follower node 1"),
+                          I("m2", doc="follower node 2"), I("m3", doc="follower node 3")),))
+      for name, ids in (
+          ("LOAD_NODE_POINT", I("nid", required=True, doc="node of a deformable part")),
+          ("LOAD_NODE_SET", I("nsid", required=True, doc="node set, nodes of deformable "
+                              "parts")))),
+    declare(m.LoadSegment, store=Store("list", "segment_loads"), repeat=True, id_option=True,
+            doc="pressure on a segment of a deformable part's nodes, following it; "
+                "positive against the normal N1 N2 N3 (N4) by the right-hand rule",
+            cards=(card(I("lcid", required=True, doc="curve of the pressure against time"),
+                        R("sf", zero=True, doc="scale on the curve (0: 1)"),
+                        R("at", doc=ARRIVAL),
+                        I("n1", required=True, doc="segment node"),
+                        I("n2", required=True, doc="segment node"),
+                        I("n3", required=True, doc="segment node"),
+                        I("n4", doc="segment node (0 or N3: a triangle)")),)),
+    declare(m.LoadSegmentSet, store=Store("list", "segment_set_loads"), repeat=True,
+            id_option=True, doc="pressure on every segment of a *SET_SEGMENT, as "
+            "*LOAD_SEGMENT",
+            cards=(card(I("ssid", required=True, doc="*SET_SEGMENT of deformable parts' nodes"),
+                        I("lcid", required=True, doc="curve of the pressure against time"),
+                        R("sf", zero=True, doc="scale on the curve (0: 1)"),
+                        R("at", doc=ARRIVAL)),)),
+    *(Keyword(name, m.LoadShell, store=Store("list", "shell_loads"), repeat=True,
+              extra={"by_set": name.endswith("_SET")},
+              doc="pressure on shells of deformable parts, on the mid-surface, positive "
+                  "against the element's normal (nodes in the element's order)",
+              cards=(card(ids, I("lcid", required=True, doc="curve of the pressure against "
+                                 "time"),
+                          R("sf", zero=True, doc="scale on the curve (0: 1)"),
+                          R("at", doc=ARRIVAL)),))
+      for name, ids in (
+          ("LOAD_SHELL_ELEMENT", I("eid", required=True, doc="shell element of a deformable "
+                                   "part")),
+          ("LOAD_SHELL_SET", I("esid", required=True, doc="*SET_SHELL of deformable parts' "
+                               "shells")))),
     declare(m.DampingGlobal, store=Store("single", "damping"),
             cards=(card(I("lcid", doc="curve id"), R("valdmp", doc="damping constant"),
                         *(R(n, zero=True, doc=DAMPING_SCALE) for n in
@@ -545,6 +593,7 @@ DECLARATIONS: list[Keyword] = [
                         *SPC_DOFS),)),
     *_set_keywords(m.NodeSet, "node_sets", True, _node_set),
     *_set_keywords(m.PartSet, "part_sets", False, _part_set),
+    *_set_keywords(m.ShellSet, "shell_sets", False, _shell_set),
     declare(m.SegmentSet, store=Store("dict", "segment_sets", "sid"), title_option=True,
             build=_segment_set,
             cards=(card(I("sid", required=True, doc="set id"), R("da1", doc="attribute"),

@@ -613,6 +613,65 @@ class LoadBody(Record):
     cid: int = 0
 
 
+@keyword("LOAD_NODE_POINT")
+@dataclass(kw_only=True)
+class LoadNode(Record):
+    """*LOAD_NODE_POINT (node NID) / _SET (node set NSID): SF x curve(LCID) on DOF 1-3 (a
+    force along x, y, z) or 5-7 (a moment about x, y, z)."""
+    nid: int = 0
+    nsid: int = 0
+    by_set: bool = False     # _SET: NSID names the nodes
+    dof: int = 0
+    lcid: int = 0
+    sf: float = 1.0
+    cid: int = 0
+    m1: int = 0
+    m2: int = 0
+    m3: int = 0
+
+
+@keyword("LOAD_SEGMENT")
+@dataclass(kw_only=True)
+class LoadSegment(Record):
+    """*LOAD_SEGMENT: the pressure SF x curve(LCID) on the segment N1-N4 (N4 0 or N3: a
+    triangle); positive pressure acts against the segment's right-hand normal."""
+    lcid: int = 0
+    sf: float = 1.0
+    at: float = 0.0
+    n1: int = 0
+    n2: int = 0
+    n3: int = 0
+    n4: int = 0
+    id: int = 0
+    heading: str = ""
+
+
+@keyword("LOAD_SEGMENT_SET")
+@dataclass(kw_only=True)
+class LoadSegmentSet(Record):
+    """*LOAD_SEGMENT_SET: the pressure SF x curve(LCID) on every segment of *SET_SEGMENT
+    SSID."""
+    ssid: int = 0
+    lcid: int = 0
+    sf: float = 1.0
+    at: float = 0.0
+    id: int = 0
+    heading: str = ""
+
+
+@keyword("LOAD_SHELL_ELEMENT")
+@dataclass(kw_only=True)
+class LoadShell(Record):
+    """*LOAD_SHELL_ELEMENT (shell EID) / _SET (*SET_SHELL ESID): the pressure SF x
+    curve(LCID) on the shells' mid-surface, their nodes in the element's order."""
+    eid: int = 0
+    esid: int = 0
+    by_set: bool = False     # _SET: ESID names the shells
+    lcid: int = 0
+    sf: float = 1.0
+    at: float = 0.0
+
+
 @keyword("DAMPING_GLOBAL")
 @dataclass(kw_only=True)
 class DampingGlobal(Record):
@@ -699,6 +758,25 @@ class PartSet(Record):
     da4: float = 0.0
     solver: str = "MECH"
     parts: np.ndarray = _ints()
+    generate: bool = False
+    ranges: np.ndarray = field(default_factory=lambda: np.zeros((0, 2), dtype=np.int64))
+    member_line: np.ndarray = _ints()   # card line of each listed id
+    member_col: np.ndarray = _ints()    # its column, 0 for ID1 .. 7 for ID8
+    title: str = ""
+
+
+@keyword("SET_SHELL_LIST")
+@dataclass(kw_only=True)
+class ShellSet(Record):
+    """*SET_SHELL_LIST lists shell element ids (``shells``); _GENERATE gives ``ranges`` of
+    ids, and the set is the shell ids in them that exist (Scene.shell_set)."""
+    sid: int
+    da1: float = 0.0
+    da2: float = 0.0
+    da3: float = 0.0
+    da4: float = 0.0
+    solver: str = "MECH"
+    shells: np.ndarray = _ints()
     generate: bool = False
     ranges: np.ndarray = field(default_factory=lambda: np.zeros((0, 2), dtype=np.int64))
     member_line: np.ndarray = _ints()   # card line of each listed id

@@ -11,7 +11,8 @@ from .keywords import (
     ControlBulkViscosity, ControlEnergy, ControlSPH, ControlTermination, ControlTimestep,
     DampingGlobal, DatabaseBinaryD3plot, DatabaseGlstat, DefineBox, DefineCoordinateSystem, DefineCurve,
     DefineSphMeshBox, Eos, InitialVelocity, InitialVelocityGeneration,
-    InitialVelocityNodes, LoadBody,
+    InitialVelocityNodes, LoadBody, LoadNode, LoadSegment, LoadSegmentSet, LoadShell,
+    ShellSet,
     Material, Nodes, NodeSet, Part, PartSet, RigidwallPlanar, SectionSPH,
     SpcNode, SpcSet, SphElements, SymmetryPlane,
     ContactNodesToSurface, ControlContact, DatabaseAscii, DatabaseDump, HistoryRequest, ExtraNodes, PrescribedMotionRigid, SectionShell,
@@ -78,6 +79,12 @@ class Scene:
     prescribed_motions: list[PrescribedMotionRigid] = field(default_factory=list)
     extra_nodes: list[ExtraNodes] = field(default_factory=list)
     segment_sets: dict[int, SegmentSet] = field(default_factory=dict)
+    shell_sets: dict[int, ShellSet] = field(default_factory=dict)
+    # loads on the nodes of deformable parts (engine/fe/loads.py)
+    node_loads: list[LoadNode] = field(default_factory=list)
+    segment_loads: list[LoadSegment] = field(default_factory=list)
+    segment_set_loads: list[LoadSegmentSet] = field(default_factory=list)
+    shell_loads: list[LoadShell] = field(default_factory=list)
     rigid_merges: list[RigidBodies] = field(default_factory=list)
     contact_control: ControlContact | None = None
     history_requests: list[HistoryRequest] = field(default_factory=list)
@@ -253,6 +260,18 @@ class Scene:
             return every
         ps = self.part_sets[sid]
         return _in_ranges(every, ps.ranges) if ps.generate else ps.parts
+
+    def shell_set(self, sid: int) -> np.ndarray:
+        """Shell element ids of a *SET_SHELL (a _GENERATE range keeps the ids that exist)."""
+        ss = self.shell_sets[sid]
+        if ss.generate:
+            return _in_ranges(np.unique(self.shell_elements.eid).astype(np.int64), ss.ranges)
+        return ss.shells
+
+    def structure_loads(self) -> list:
+        """Every *LOAD_NODE, *LOAD_SEGMENT and *LOAD_SHELL card, in that order."""
+        return [*self.node_loads, *self.segment_loads, *self.segment_set_loads,
+                *self.shell_loads]
 
     def spc_arrays(self) -> tuple[np.ndarray, np.ndarray]:
         """Fixed translational DOFs: (unique nid int64[K], dof bool[K, 3])."""

@@ -145,8 +145,14 @@ RULES: tuple[Rule, ...] = (
          "(the same adiabat for a smooth flow, not across shocks)", action=WARN),
     *(Rule(cls, name, local_system, LOCAL_WHY.format(f=name.upper(), v="{v}"),
            ok=LOCAL_OK, scene=True)
-      for cls, name in ((k.LoadBody, "cid"), (k.SpcNode, "cid"), (k.SpcSet, "cid"),
+      for cls, name in ((k.LoadBody, "cid"), (k.LoadNode, "cid"), (k.SpcNode, "cid"), (k.SpcSet, "cid"),
                         (k.InitialVelocity, "icid"), (k.InitialVelocityGeneration, "icid"))),
+    Rule(k.LoadNode, "dof", lambda v: v not in (1, 2, 3, 5, 6, 7),
+         "DOF {v}: a force along x, y, z (1-3) or a moment about x, y, z (5-7) is built; a "
+         "follower force (4) or moment (8) is not", ok="1, 2, 3, 5, 6, 7"),
+    *(Rule(cls, "at", _nonzero, "AT {v:g}: an arrival time is not built; the pressure acts "
+           "from the start (AT 0), its curve read at the run's time", ok="0")
+      for cls in (k.LoadSegment, k.LoadSegmentSet, k.LoadShell)),
     Rule(k.InitialVelocityGeneration, "nx", lambda v: v == -999, "an axis through two nodes "
          "(NX -999) is not modelled; give XC, YC, ZC and the direction NX, NY, NZ"),
     Rule(k.RigidwallPlanar, "offset", _nonzero, "the wall OFFSET is not modelled", ok="0"),
@@ -226,6 +232,9 @@ INERT: tuple[Inert, ...] = (
           "iteration: no beams, no EFUNC"),
     Inert(k.LoadBody, ("lciddr",), "dynamic-relaxation curve: no relaxation phase is run"),
     Inert(k.LoadBody, ("xc", "yc", "zc"), "centre of the angular body loads, not of X/Y/Z"),
+    Inert(k.LoadNode, ("m1", "m2", "m3"), "the nodes that direct a follower force or moment "
+          "(DOF 4 and 8, refused)"),
+    Inert(k.ShellSet, ("da1", "da2", "da3", "da4", "solver"), "set attributes no load reads"),
     Inert(k.DampingGlobal, ("srx", "sry", "srz"), "rotational damping: particles do not "
           "rotate"),
     Inert(k.SpcNode, ("dofrx", "dofry", "dofrz"), "rotations: particles do not rotate"),
@@ -288,7 +297,8 @@ def _records(scene):
     for lst in (scene.mesh_boxes, scene.body_loads, scene.symmetry_planes, scene.spc_nodes,
                 scene.spc_sets, scene.rigidwalls, scene.initial_velocities,
                 scene.velocity_generations, scene.contacts, scene.prescribed_motions,
-                scene.extra_nodes, scene.rigid_merges):
+                scene.extra_nodes, scene.rigid_merges, scene.node_loads, scene.segment_loads,
+                scene.segment_set_loads, scene.shell_loads):
         yield from lst
     yield from scene.structure_sections.values()
 

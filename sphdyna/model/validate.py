@@ -445,6 +445,10 @@ class _Checker:
             all_nodes = s.all_node_ids()
             for ns in s.node_sets.values():
                 self._members(ns, ns.nodes, all_nodes, "node", "a node")
+        if s.shell_sets:
+            eids = np.asarray(s.shell_elements.eid, dtype=np.int64)
+            for ss in s.shell_sets.values():
+                self._members(ss, ss.shells, eids, "shell", "a *ELEMENT_SHELL")
         if s.part_sets:
             pids = np.array(sorted(s.parts), dtype=np.int64)
             unmodelled = [i for kind, i in s.unmodelled_ids if kind == "parts"]
@@ -475,6 +479,7 @@ class _Checker:
                 raise InputError(f"PSID {s.body_load_parts} does not name any *SET_PART",
                                  file=self._loc_of_value()[0], line=self._loc_of_value()[1],
                                  keyword="LOAD_BODY_PARTS", field="psid")
+        self.structure_loads()
         if s.damping is not None:
             self.ref(s.damping, "lcid", s.damping.lcid, s.curves, "*DEFINE_CURVE")
         for spc in s.spc_nodes:
@@ -506,6 +511,21 @@ class _Checker:
             if flat and sp.vhz != sp.vtz:
                 raise field_error(sp, "vhz", "in a 2D deck a plane's normal must lie in the x-y "
                                   "plane")
+
+    def structure_loads(self):
+        """*LOAD_NODE, *LOAD_SEGMENT(_SET), *LOAD_SHELL: their curves and sets exist (the
+        nodes and shells they name are checked where the deformable parts are built)."""
+        s = self.s
+        for ld in s.structure_loads():
+            self.ref(ld, "lcid", ld.lcid, s.curves, "*DEFINE_CURVE", zero_ok=False)
+        for ld in s.node_loads:
+            if ld.by_set:
+                self.ref(ld, "nsid", ld.nsid, s.node_sets, "*SET_NODE", zero_ok=False)
+        for ld in s.segment_set_loads:
+            self.ref(ld, "ssid", ld.ssid, s.segment_sets, "*SET_SEGMENT", zero_ok=False)
+        for ld in s.shell_loads:
+            if ld.by_set:
+                self.ref(ld, "esid", ld.esid, s.shell_sets, "*SET_SHELL", zero_ok=False)
 
     def _node_lookup(self):
         if not hasattr(self, "_nodeset"):

@@ -12,12 +12,14 @@ import numpy as np
 
 from sphdyna.model.errors import InputError
 from sphdyna.model.keywords import (
+    LoadNode, LoadSegment, LoadSegmentSet, LoadShell,
     MatElastic, MatPiecewiseLinearPlasticity, MatPlasticKinematic, SectionShell,
     field_error, keyword_name,
 )
 
 from ..curves import load_curve
 from . import hexa, hughes_liu, shell
+from .loads import Loads
 from .model import BodyLoad, ElementBlock, FEModel
 
 MATERIALS = (MatElastic, MatPlasticKinematic, MatPiecewiseLinearPlasticity)
@@ -34,6 +36,7 @@ def build(scene) -> FEModel | None:
     """The FEModel of the scene's deformable parts, None when it has none."""
     pids = scene.deformable_parts()
     if not pids:
+        _no_part_to_load(scene)
         return None
     for pid in pids:
         _check_part(scene, pid)
@@ -50,7 +53,8 @@ def build(scene) -> FEModel | None:
     free = spc_free(scene, node_ids)
     v, w = initial_velocities(scene, node_ids, x0)
     loads, loaded = body_loads(scene, node_ids)
-    return FEModel(node_ids, x0, v, w, free, blocks, loads, loaded)
+    return FEModel(node_ids, x0, v, w, free, blocks, loads, loaded,
+                   structure_loads(scene, node_ids, blocks))
 
 
 # ------------------------------------------------------------ parts, checks
@@ -378,3 +382,116 @@ def body_loads(scene, node_ids):
         loaded[:] = False
         loaded[_part_nodes(scene, scene.part_set(scene.body_load_parts), node_ids)] = True
     return loads, loaded
+
+
+# ------------------------------------------------------------ nodal and pressure loads
+
+# LS-DYNA's *LOAD_NODE DOF -> the freedom of loads.Loads (0-2 force, 3-5 moment)
+LOAD_FREEDOM = {1: 0, 2: 1, 3: 2, 5: 3, 6: 4, 7: 5}
+NOT_FE = ("is not a node of a deformable part's elements (shells or solids): nodal and "
+          "pressure loads act on those only")
+
+
+def _target(ld):
+    """The field of a load card that names what it loads."""
+    return {LoadNode: "nsid" if getattr(ld, "by_set", False) else "nid",
+            LoadSegment: "n1", LoadSegmentSet: "ssid",
+            LoadShell: "esid" if getattr(ld, "by_set", False) else "eid"}[type(ld)]
+
+
+def _no_part_to_load(scene):
+    loads = scene.structure_loads()
+    if loads:
+        ld = loads[0]
+        raise field_error(ld, _target(ld), f"*{keyword_name(ld)} loads the nodes of "
+                          "deformable parts, and the scene has none (SPH particles and "
+                          "rigid parts take no nodal or pressure load)")
+
+
+def structure_loads(scene, node_ids, blocks):
+    """The loads.Loads of the scene's *LOAD_NODE, *LOAD_SEGMENT(_SET) and *LOAD_SHELL cards
+    (None when it has none); each node they name must be a deformable part's."""
+    if not scene.structure_loads():
+        return None
+    curves, index = [], {}
+
+    def curve_of(lcid):
+        if lcid not in index:
+            index[lcid] = len(curves)
+            curves.append(load_curve(scene, lcid))
+        return index[lcid]
+
+    shell_rows = np.zeros(node_ids.size, dtype=bool)
+    for b in blocks:
+        if b.kind == "shell":
+            shell_rows[np.unique(b.elements.conn)] = True
+    rows, dof, sf, cv, nsrc = [], [], [], [], []
+    for ld in scene.node_loads:
+        r = _node_load_rows(scene, ld, node_ids, shell_rows)
+        rows.append(r)
+        dof += [LOAD_FREEDOM[ld.dof]] * r.size
+        sf += [ld.sf] * r.size
+        cv += [curve_of(ld.lcid)] * r.size
+        nsrc += [(ld, _target(ld))] * r.size
+    conn, ssf, scv, ssrc = [], [], [], []
+    for ld, ids in _segment_cards(scene):
+        c = _segment_rows(ld, ids, node_ids)
+        conn.append(c)
+        ssf += [ld.sf] * len(c)
+        scv += [curve_of(ld.lcid)] * len(c)
+        ssrc += [(ld, _target(ld))] * len(c)
+    conn = np.concatenate(conn) if conn else np.zeros((0, 4), np.int64)
+    return Loads(np.concatenate(rows) if rows else [], dof, sf, cv, conn,
+                 conn[:, 3] == conn[:, 2], ssf, scv, curves, nsrc, ssrc)
+
+
+def _node_load_rows(scene, ld, node_ids, shell_rows):
+    """The node rows of a *LOAD_NODE card: FE nodes, shell nodes for a moment."""
+    field = _target(ld)
+    ids = scene.node_set(ld.nsid) if ld.by_set else np.array([ld.nid], dtype=np.int64)
+    rows, ok = rows_of(node_ids, ids)
+    if not ok.all():
+        raise field_error(ld, field, f"node {int(ids[~ok][0])} {NOT_FE}")
+    if ld.dof in (5, 6, 7) and not shell_rows[rows].all():
+        bad = int(node_ids[rows[~shell_rows[rows]][0]])
+        raise field_error(ld, "dof", f"DOF {ld.dof}: a moment on node {bad}, which no shell "
+                          "holds: a solid element's node has no rotation to take it")
+    return rows
+
+
+def _segment_cards(scene):
+    """(card, node ids (k, 4)) of each pressure card: *LOAD_SEGMENT's N1-N4, a
+    *SET_SEGMENT's segments, the shells' nodes in the element's order."""
+    out = [(ld, np.array([[ld.n1, ld.n2, ld.n3, ld.n4]], dtype=np.int64))
+           for ld in scene.segment_loads]
+    out += [(ld, scene.segment_sets[ld.ssid].n) for ld in scene.segment_set_loads]
+    els = scene.shell_elements
+    deformable = scene.deformable_parts()
+    for ld in scene.shell_loads:
+        eids = scene.shell_set(ld.esid) if ld.by_set else np.array([ld.eid], dtype=np.int64)
+        sel = np.flatnonzero(np.isin(els.eid, eids))
+        missing = np.setdiff1d(eids, els.eid[sel])
+        if missing.size:
+            raise field_error(ld, _target(ld), f"shell {int(missing[0])} is not defined by "
+                              "*ELEMENT_SHELL")
+        rigid = sel[~np.isin(els.pid[sel], deformable)]
+        if rigid.size:
+            raise field_error(ld, _target(ld), f"shell {int(els.eid[rigid[0]])} is of rigid "
+                              f"part {int(els.pid[rigid[0]])}: pressure loads act on "
+                              "deformable parts only")
+        out.append((ld, els.n[sel]))
+    return out
+
+
+def _segment_rows(ld, ids, node_ids):
+    """The node rows (k, 4) of a card's segments: N4 0 is N3 (a triangle); three nodes at
+    least, each an FE node."""
+    ids = np.array(ids, dtype=np.int64).reshape(-1, 4)
+    ids[ids[:, 3] == 0, 3] = ids[ids[:, 3] == 0, 2]
+    if np.any(ids[:, 2] == 0):
+        raise field_error(ld, _target(ld), "a pressure segment needs three or four nodes "
+                          "(N3 is 0: a line segment of a 2D scene takes no pressure load)")
+    rows, ok = rows_of(node_ids, ids)
+    if not ok.all():
+        raise field_error(ld, _target(ld), f"node {int(ids.ravel()[~ok][0])} {NOT_FE}")
+    return rows.reshape(-1, 4)

@@ -7,7 +7,7 @@ particles' kick-drift-kick cycle:
 * ``drift(dt)``: v(n+1/2) = v(n) + dt/2 a(n), then x(n+1) = x(n) + dt v(n+1/2);
 * ``rates(dt)``: the elements' internal forces at x(n+1) with the half-step velocity (both
   kernels take their strain rates on x(n+1) - dt/2 v(n+1/2), the mid-step geometry), the
-  body load at t(n+1): a(n+1), alpha(n+1);
+  body load and the nodal and pressure loads (loads.py) at t(n+1): a(n+1), alpha(n+1);
 * ``correct(dt)``: v(n+1) = v(n+1/2) + dt/2 a(n+1).
 
 With a constant step the three are LS-DYNA's central difference (theory manual, "Time
@@ -57,7 +57,8 @@ class FEModel:
     velocity), a, alpha are (nodes, 3), free (nodes, 6) the unconstrained freedoms
     (x y z rx ry rz)."""
 
-    def __init__(self, node_ids, x0, v, w, free, blocks, body_loads=(), loaded=None):
+    def __init__(self, node_ids, x0, v, w, free, blocks, body_loads=(), loaded=None,
+                 loads=None):
         self.node_ids = np.asarray(node_ids, dtype=np.int64)
         n = self.node_ids.size
         self.x0 = np.ascontiguousarray(x0, dtype=np.float64)
@@ -83,6 +84,10 @@ class FEModel:
         self.body_loads = list(body_loads)
         self.loaded = np.ones(n, dtype=np.bool_) if loaded is None else np.asarray(loaded)
         self._fbody = np.zeros((n, 3))
+        # the nodal and pressure loads (loads.Loads) and their forces and moments at the
+        # last rates
+        self.loads = loads if loads else None
+        self._fload, self._mload = np.zeros((n, 3)), np.zeros((n, 3))
         self.t = 0.0
         self.external_work = 0.0
         self._solid_plastic_work = 0.0
@@ -116,12 +121,16 @@ class FEModel:
     def rates(self, dt):
         """The forces at the new x with the half-step velocity (the stresses advance by
         dt), the body load at the new time: a and alpha."""
-        old = self._fbody.copy()
+        old = self._fbody + self._fload
+        old_m = self._mload.copy()
         self._forces(dt)
-        # the body load's work over the step: the trapezoid of its forces at both ends on
-        # the step's displacement dt v(n+1/2), the central difference's external work
-        # (LS-DYNA theory manual, "Energy balance")
-        self.external_work += 0.5 * dt * float(np.sum((old + self._fbody) * self.v))
+        # the body load's and the loads' work over the step: the trapezoid of their forces
+        # at both ends on the step's displacement dt v(n+1/2), of their moments on the
+        # rotation dt w(n+1/2), the central difference's external work (LS-DYNA theory
+        # manual, "Energy balance")
+        self.external_work += 0.5 * dt * (
+            float(np.sum((old + self._fbody + self._fload) * self.v))
+            + float(np.sum((old_m + self._mload) * self.w)))
 
     def correct(self, dt):
         """v += dt/2 a: the velocity at the end of the step."""
@@ -174,6 +183,12 @@ class FEModel:
                 g[lb.dof] -= lb.value(self.t)
             self._fbody[self.loaded] = self.mass[self.loaded, None] * g
             self.f += self._fbody
+        if self.loads is not None:
+            self._fload[:] = 0.0
+            self._mload[:] = 0.0
+            self.loads.apply(self.t, self.x, self._fload, self._mload)
+            self.f += self._fload
+            self.mom += self._mload
         np.multiply(self.f, self._minv[:, None], out=self.a)
         np.multiply(self.mom, self._iinv[:, None], out=self.alpha)
 
@@ -202,7 +217,8 @@ class FEModel:
     def energies(self):
         """internal (the stress work, plastic work and bulk viscosity included, hourglass
         apart), hourglass, kinetic, plastic (the plastic work, part of internal) and
-        external (the body load's work)."""
+        external (the work of the body load, the nodal and pressure loads and the rigid
+        bodies that carry nodes)."""
         sh = [b.elements for b in self.shells]
         so = [b.elements for b in self.solids]
         return {

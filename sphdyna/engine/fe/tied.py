@@ -22,6 +22,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from sphdyna.model.keywords import field_error
+
 from ..rigid import combined_mass
 
 
@@ -102,6 +104,7 @@ def build(scene, structures, fe):
         return None
     rows = np.array([r for r, _, _ in picked], dtype=np.int64)
     body = np.array([b for _, b, _ in picked], dtype=np.int64)
+    _refuse_loads(fe, rows)
     for k in np.unique(body):
         sel = body == k
         merge = not scene.parts[structures.bodies[k].pid].inertia or \
@@ -114,6 +117,20 @@ def build(scene, structures, fe):
     fe.tie(tied)
     tied.place(fe, structures)   # the body's velocity field from the start
     return tied
+
+
+def _refuse_loads(fe, rows):
+    """A nodal or pressure load (loads.py) on a node a rigid body carries is refused at its
+    card: the body moves that node, so the load would have to act on the body."""
+    if fe.loads is None:
+        return
+    loaded, source = fe.loads.node_rows()
+    hit = np.flatnonzero(np.isin(loaded, rows))
+    if hit.size:
+        ld, field = source[hit[0]]
+        raise field_error(ld, field, f"node {int(fe.node_ids[loaded[hit[0]]])} moves with a "
+                          "rigid body (a rigid part's node or *CONSTRAINED_EXTRA_NODES): a "
+                          "load on it is not built; load a node the rigid body does not carry")
 
 
 def _body_index(scene, structures):
