@@ -221,10 +221,15 @@ def test_refused_at_the_card(tmp_path, extra, words):
 @pytest.mark.parametrize("extra, words", [
     ("*NODE\n     999             0.2             0.2             0.1\n"
      "*LOAD_SEGMENT\n         7       1.0       0.0         1         2       999       101\n",
-     ("*LOAD_SEGMENT field N1", "node 999 is not a node of a deformable part")),
+     ("*LOAD_SEGMENT field N3", "node 999 is not a node of a deformable part")),
     ("*NODE\n     999             0.2             0.2             0.1\n"
      "*LOAD_NODE_POINT\n       999         1         7       1.0\n",
      ("*LOAD_NODE_POINT field NID", "node 999 is not a node of a deformable part")),
+    ("*NODE\n     999             0.2             0.2             0.1\n*SET_SEGMENT\n"
+     "         9\n         1         2       102       101\n         2         3       999"
+     "\n*LOAD_SEGMENT_SET\n         9         7       1.0\n",
+     ("*LOAD_SEGMENT_SET field SSID", "set 9, segment 2: node 999 is not a node of a "
+      "deformable part")),
     ("*LOAD_SHELL_ELEMENT\n        99         7       1.0\n",
      ("*LOAD_SHELL_ELEMENT field EID", "shell 99 is not defined")),
 ])
@@ -335,6 +340,30 @@ def test_segment_set_segment_and_shell_loads_agree(tmp_path):
         assert np.abs(models[a].x - models[a].x0).max() > 0
 
 
+def test_an_eroded_shell_takes_no_more_pressure_and_the_loads_pickle(tmp_path):
+    """*LOAD_SHELL_SET on every shell, shell 5 eroded: the rest's pressure alone,
+    -p (L W - L W / 32); a checkpoint's copy of the model (pickle) carries on as the model
+    itself does."""
+    import pickle
+    m = _built(tmp_path, "*SET_SHELL_LIST\n         3\n         1         2         3"
+                         "         4         5         6         7         8\n"
+                         "         9        10        11        12        13        14"
+                         "        15        16\n        17        18        19        20"
+                         "        21        22        23        24\n        25        26"
+                         "        27        28        29        30        31        32\n"
+                         "*LOAD_SHELL_SET\n         3         7    2000.0\n", "e.k")
+    (block,) = m.shells
+    block.elements.eroded[np.flatnonzero(block.eid == 5)] = 1
+    m.start()
+    assert np.isclose(m.f[:, 2].sum(), -2000.0 * L * W * 31 / 32, rtol=1e-12)
+    dt = 0.9 * m.critical_dt()[0]
+    copy = pickle.loads(pickle.dumps(m))
+    for model in (m, copy):
+        for _ in range(50):
+            model.step(dt)
+    assert np.array_equal(m.x, copy.x) and m.external_work == copy.external_work > 0
+
+
 def test_a_moment_on_a_solid_node_is_refused(tmp_path):
     """fe_bar.k's hexahedra: node 1001 has no rotation to take a moment (DOF 5)."""
     text = open(os.path.join(DECKS, "fe_bar.k")).read()
@@ -351,8 +380,8 @@ def test_a_load_on_a_node_a_rigid_body_carries_is_refused(tmp_path):
     """A rigid shell (part 2, *MAT_RIGID) on the clamped end's nodes 1, 2, 102, 101: node 2
     moves with the rigid body, so a force on it is refused at its card."""
     rigid = ("*PART\nhub\n         2         1         2\n*MAT_RIGID\n         2    7850.0"
-             "    2.0E11       0.0\n       0.0\n*ELEMENT_SHELL\n      99       2       1       2     102"
-             "     101\n")
+             "    2.0E11       0.0\n       0.0\n*ELEMENT_SHELL\n      99       2       1"
+             "       2     102     101\n")
     deck = _deck(tmp_path, STEP + rigid + "*LOAD_NODE_POINT\n         2         3         7"
                  "       1.0\n")
     r = sphdyna("run", deck, "--out", tmp_path / "o")

@@ -145,8 +145,9 @@ RULES: tuple[Rule, ...] = (
          "(the same adiabat for a smooth flow, not across shocks)", action=WARN),
     *(Rule(cls, name, local_system, LOCAL_WHY.format(f=name.upper(), v="{v}"),
            ok=LOCAL_OK, scene=True)
-      for cls, name in ((k.LoadBody, "cid"), (k.LoadNode, "cid"), (k.SpcNode, "cid"), (k.SpcSet, "cid"),
-                        (k.InitialVelocity, "icid"), (k.InitialVelocityGeneration, "icid"))),
+      for cls, name in ((k.LoadBody, "cid"), (k.LoadNode, "cid"), (k.SpcNode, "cid"),
+                        (k.SpcSet, "cid"), (k.InitialVelocity, "icid"),
+                        (k.InitialVelocityGeneration, "icid"))),
     Rule(k.LoadNode, "dof", lambda v: v not in (1, 2, 3, 5, 6, 7),
          "DOF {v}: a force along x, y, z (1-3) or a moment about x, y, z (5-7) is built; a "
          "follower force (4) or moment (8) is not", ok="1, 2, 3, 5, 6, 7"),

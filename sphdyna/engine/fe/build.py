@@ -433,16 +433,37 @@ def structure_loads(scene, node_ids, blocks):
         sf += [ld.sf] * r.size
         cv += [curve_of(ld.lcid)] * r.size
         nsrc += [(ld, _target(ld))] * r.size
-    conn, ssf, scv, ssrc = [], [], [], []
-    for ld, ids in _segment_cards(scene):
+    conn, ssf, scv, ssrc, shells = [], [], [], [], []
+    for ld, ids, eids in _segment_cards(scene):
         c = _segment_rows(ld, ids, node_ids)
+        if eids is not None:
+            shells += _shell_rows(blocks, eids, len(ssf))
         conn.append(c)
         ssf += [ld.sf] * len(c)
         scv += [curve_of(ld.lcid)] * len(c)
         ssrc += [(ld, _target(ld))] * len(c)
     conn = np.concatenate(conn) if conn else np.zeros((0, 4), np.int64)
-    return Loads(np.concatenate(rows) if rows else [], dof, sf, cv, conn,
-                 conn[:, 3] == conn[:, 2], ssf, scv, curves, nsrc, ssrc)
+    out = Loads(np.concatenate(rows) if rows else [], dof, sf, cv, conn,
+                conn[:, 3] == conn[:, 2], ssf, scv, curves, nsrc, ssrc)
+    out.shells = shells
+    return out
+
+
+def _shell_rows(blocks, eids, first):
+    """(segment indices, the block's shell set, its element rows) of the shells ``eids``,
+    their segments numbered from ``first``: a *LOAD_SHELL's pressure ends with its shell
+    (loads.Loads.pressures)."""
+    out = []
+    seg = first + np.arange(len(eids))
+    for b in blocks:
+        if b.kind != "shell":
+            continue
+        hit = np.flatnonzero(np.isin(eids, b.eid))
+        if hit.size:
+            order = np.argsort(b.eid)
+            rows = order[np.searchsorted(b.eid, eids[hit], sorter=order)]
+            out.append((seg[hit], b.elements, rows))
+    return out
 
 
 def _node_load_rows(scene, ld, node_ids, shell_rows):
@@ -460,11 +481,11 @@ def _node_load_rows(scene, ld, node_ids, shell_rows):
 
 
 def _segment_cards(scene):
-    """(card, node ids (k, 4)) of each pressure card: *LOAD_SEGMENT's N1-N4, a
-    *SET_SEGMENT's segments, the shells' nodes in the element's order."""
-    out = [(ld, np.array([[ld.n1, ld.n2, ld.n3, ld.n4]], dtype=np.int64))
+    """(card, node ids (k, 4), shell ids or None) of each pressure card: *LOAD_SEGMENT's
+    N1-N4, a *SET_SEGMENT's segments, the shells' nodes in the element's order."""
+    out = [(ld, np.array([[ld.n1, ld.n2, ld.n3, ld.n4]], dtype=np.int64), None)
            for ld in scene.segment_loads]
-    out += [(ld, scene.segment_sets[ld.ssid].n) for ld in scene.segment_set_loads]
+    out += [(ld, scene.segment_sets[ld.ssid].n, None) for ld in scene.segment_set_loads]
     els = scene.shell_elements
     deformable = scene.deformable_parts()
     for ld in scene.shell_loads:
@@ -479,7 +500,7 @@ def _segment_cards(scene):
             raise field_error(ld, _target(ld), f"shell {int(els.eid[rigid[0]])} is of rigid "
                               f"part {int(els.pid[rigid[0]])}: pressure loads act on "
                               "deformable parts only")
-        out.append((ld, els.n[sel]))
+        out.append((ld, els.n[sel], els.eid[sel]))
     return out
 
 
@@ -493,5 +514,10 @@ def _segment_rows(ld, ids, node_ids):
                           "(N3 is 0: a line segment of a 2D scene takes no pressure load)")
     rows, ok = rows_of(node_ids, ids)
     if not ok.all():
-        raise field_error(ld, _target(ld), f"node {int(ids.ravel()[~ok][0])} {NOT_FE}")
+        bad = int(np.flatnonzero(~ok)[0])
+        # *LOAD_SEGMENT's own N1-N4 field, else the set or shell field that names it
+        field = f"n{bad % 4 + 1}" if isinstance(ld, LoadSegment) else _target(ld)
+        where = f"set {ld.ssid}, segment {bad // 4 + 1}: " \
+            if isinstance(ld, LoadSegmentSet) else ""
+        raise field_error(ld, field, f"{where}node {int(ids.ravel()[bad])} {NOT_FE}")
     return rows.reshape(-1, 4)

@@ -38,6 +38,9 @@ class Loads:
         self.curves = list(curves)
         self.node_source = list(node_source)
         self.seg_source = list(seg_source)
+        # (segment indices, shell set, its element rows) of *LOAD_SHELL segments: an eroded
+        # shell takes no more pressure (its element is gone from the mesh)
+        self.shells = []
         # each segment node's share of the segment's force: 1/4 on a quad, 1/3 on a
         # triangle's three nodes and none on its repeated N4
         self._share = np.where(self.tri[:, None], np.array([1.0, 1.0, 1.0, 0.0]) / 3.0,
@@ -53,7 +56,10 @@ class Loads:
 
     def pressures(self, t):
         """p of each segment at t."""
-        return self.seg_sf * self._values(t, self.seg_curve)
+        p = self.seg_sf * self._values(t, self.seg_curve)
+        for idx, elements, rows in self.shells:
+            p[idx] *= elements.eroded[rows] == 0
+        return p
 
     def apply(self, t, x, f, mom):
         """Add the loads at time t on the geometry x to the forces f and moments mom (both
