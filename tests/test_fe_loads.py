@@ -211,6 +211,10 @@ def _refused(tmp_path, extra, *words, command="run"):
      ("*LOAD_NODE_SET field NSID", "NSID 42 does not name any *SET_NODE")),
     ("*LOAD_NODE_POINT\n        17         3        99       1.0\n",
      ("*LOAD_NODE_POINT field LCID", "LCID 99 does not name any *DEFINE_CURVE")),
+    ("*LOAD_SHELL_ELEMENT\n        99         7       1.0\n",
+     ("*LOAD_SHELL_ELEMENT field EID", "EID 99 does not name any *ELEMENT_SHELL")),
+    ("*LOAD_SEGMENT\n         7       1.0       0.0         1         2      5555\n",
+     ("*LOAD_SEGMENT field N3", "N3 5555 does not name any node")),
     ("*SET_SHELL_LIST\n         3\n         1        77\n",
      ("*SET_SHELL_LIST", "set 3 lists shell 77")),
 ])
@@ -230,20 +234,19 @@ def test_refused_at_the_card(tmp_path, extra, words):
      "\n*LOAD_SEGMENT_SET\n         9         7       1.0\n",
      ("*LOAD_SEGMENT_SET field SSID", "set 9, segment 2: node 999 is not a node of a "
       "deformable part")),
-    ("*LOAD_SHELL_ELEMENT\n        99         7       1.0\n",
-     ("*LOAD_SHELL_ELEMENT field EID", "shell 99 is not defined")),
 ])
 def test_refused_where_the_parts_are_built(tmp_path, extra, words):
     _refused(tmp_path, extra, *words)
 
 
-def test_a_load_without_a_deformable_part_is_refused(tmp_path):
+@pytest.mark.parametrize("command", ["check", "run"])
+def test_a_load_without_a_deformable_part_is_refused(tmp_path, command):
     """workbench_zeros.k: water particles only; a nodal load on particle 7."""
     text = open(os.path.join(DECKS, "workbench_zeros.k")).read()
     deck = tmp_path / "w.k"
     deck.write_text(text.replace("*END", STEP + "*LOAD_NODE_POINT\n         7         1"
                                  "         7       1.0\n*END"))
-    r = sphdyna("run", deck, "--out", tmp_path / "o")
+    r = sphdyna(command, deck, *(("--out", tmp_path / "o") if command == "run" else ()))
     assert r.returncode == 2, r.stderr
     assert "Traceback" not in r.stderr
     assert "*LOAD_NODE_POINT field NID" in r.stderr and "the scene has none" in r.stderr

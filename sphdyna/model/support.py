@@ -360,6 +360,7 @@ def _scene_rules(scene):
     out += _extra_node_rules(scene, structure)
     out += _velocity_generation_rules(scene, structure)
     out += _sph_part_rules(scene, structure)
+    out += _structure_load_rules(scene)
     planes = len(scene.symmetry_planes) + len(scene.rigidwalls)
     if planes > 62:
         rec = (scene.symmetry_planes + scene.rigidwalls)[62]
@@ -495,6 +496,32 @@ def _velocity_generation_rules(scene, structure):
                                    "modelled; give it *INITIAL_VELOCITY on a node set holding "
                                    "all its nodes"))
     return out
+
+
+# the field of each load card that names what it loads
+LOAD_TARGET = {k.LoadSegment: "n1", k.LoadSegmentSet: "ssid"}
+
+
+def load_target(ld):
+    """The field of a *LOAD_NODE, *LOAD_SEGMENT(_SET) or *LOAD_SHELL card that names the
+    nodes, segments or shells it loads."""
+    if isinstance(ld, k.LoadNode):
+        return "nsid" if ld.by_set else "nid"
+    if isinstance(ld, k.LoadShell):
+        return "esid" if ld.by_set else "eid"
+    return LOAD_TARGET[type(ld)]
+
+
+def _structure_load_rules(scene):
+    """Nodal and pressure loads act on the nodes of deformable parts (engine/fe/loads.py):
+    a scene with none has nothing they can load."""
+    loads = scene.structure_loads()
+    if not loads or scene.deformable_parts():
+        return []
+    ld = loads[0]
+    return [field_error(ld, load_target(ld), f"*{keyword_name(ld)} loads the nodes of "
+                        "deformable parts, and the scene has none (SPH particles and rigid "
+                        "parts take no nodal or pressure load)")]
 
 
 def _sph_part_rules(scene, structure):

@@ -518,14 +518,24 @@ class _Checker:
         s = self.s
         for ld in s.structure_loads():
             self.ref(ld, "lcid", ld.lcid, s.curves, "*DEFINE_CURVE", zero_ok=False)
+        nodes = set(s.all_node_ids().tolist()) if s.structure_loads() else set()
         for ld in s.node_loads:
             if ld.by_set:
                 self.ref(ld, "nsid", ld.nsid, s.node_sets, "*SET_NODE", zero_ok=False)
+            else:
+                self.ref(ld, "nid", ld.nid, nodes, "node (*NODE)", zero_ok=False)
+        for ld in s.segment_loads:
+            for name in ("n1", "n2", "n3", "n4"):
+                self.ref(ld, name, getattr(ld, name), nodes, "node (*NODE)",
+                         zero_ok=name == "n4")
         for ld in s.segment_set_loads:
             self.ref(ld, "ssid", ld.ssid, s.segment_sets, "*SET_SEGMENT", zero_ok=False)
+        shells = set(s.shell_elements.eid.tolist()) if s.shell_loads else set()
         for ld in s.shell_loads:
             if ld.by_set:
                 self.ref(ld, "esid", ld.esid, s.shell_sets, "*SET_SHELL", zero_ok=False)
+            else:
+                self.ref(ld, "eid", ld.eid, shells, "*ELEMENT_SHELL", zero_ok=False)
 
     def _node_lookup(self):
         if not hasattr(self, "_nodeset"):

@@ -11,8 +11,9 @@ from __future__ import annotations
 import numpy as np
 
 from sphdyna.model.errors import InputError
+from sphdyna.model.support import load_target
 from sphdyna.model.keywords import (
-    LoadNode, LoadSegment, LoadSegmentSet, LoadShell,
+    LoadSegment, LoadSegmentSet,
     MatElastic, MatPiecewiseLinearPlasticity, MatPlasticKinematic, SectionShell,
     field_error, keyword_name,
 )
@@ -36,8 +37,7 @@ def build(scene) -> FEModel | None:
     """The FEModel of the scene's deformable parts, None when it has none."""
     pids = scene.deformable_parts()
     if not pids:
-        _no_part_to_load(scene)
-        return None
+        return None     # a load card without a deformable part: refused by support.py
     for pid in pids:
         _check_part(scene, pid)
     node_ids = _node_ids(scene, pids)
@@ -392,22 +392,6 @@ NOT_FE = ("is not a node of a deformable part's elements (shells or solids): nod
           "pressure loads act on those only")
 
 
-def _target(ld):
-    """The field of a load card that names what it loads."""
-    return {LoadNode: "nsid" if getattr(ld, "by_set", False) else "nid",
-            LoadSegment: "n1", LoadSegmentSet: "ssid",
-            LoadShell: "esid" if getattr(ld, "by_set", False) else "eid"}[type(ld)]
-
-
-def _no_part_to_load(scene):
-    loads = scene.structure_loads()
-    if loads:
-        ld = loads[0]
-        raise field_error(ld, _target(ld), f"*{keyword_name(ld)} loads the nodes of "
-                          "deformable parts, and the scene has none (SPH particles and "
-                          "rigid parts take no nodal or pressure load)")
-
-
 def structure_loads(scene, node_ids, blocks):
     """The loads.Loads of the scene's *LOAD_NODE, *LOAD_SEGMENT(_SET) and *LOAD_SHELL cards
     (None when it has none); each node they name must be a deformable part's."""
@@ -432,7 +416,7 @@ def structure_loads(scene, node_ids, blocks):
         dof += [LOAD_FREEDOM[ld.dof]] * r.size
         sf += [ld.sf] * r.size
         cv += [curve_of(ld.lcid)] * r.size
-        nsrc += [(ld, _target(ld))] * r.size
+        nsrc += [(ld, load_target(ld))] * r.size
     conn, ssf, scv, ssrc, shells = [], [], [], [], []
     for ld, ids, eids in _segment_cards(scene):
         c = _segment_rows(ld, ids, node_ids)
@@ -441,7 +425,7 @@ def structure_loads(scene, node_ids, blocks):
         conn.append(c)
         ssf += [ld.sf] * len(c)
         scv += [curve_of(ld.lcid)] * len(c)
-        ssrc += [(ld, _target(ld))] * len(c)
+        ssrc += [(ld, load_target(ld))] * len(c)
     conn = np.concatenate(conn) if conn else np.zeros((0, 4), np.int64)
     out = Loads(np.concatenate(rows) if rows else [], dof, sf, cv, conn,
                 conn[:, 3] == conn[:, 2], ssf, scv, curves, nsrc, ssrc)
@@ -468,7 +452,7 @@ def _shell_rows(blocks, eids, first):
 
 def _node_load_rows(scene, ld, node_ids, shell_rows):
     """The node rows of a *LOAD_NODE card: FE nodes, shell nodes for a moment."""
-    field = _target(ld)
+    field = load_target(ld)
     ids = scene.node_set(ld.nsid) if ld.by_set else np.array([ld.nid], dtype=np.int64)
     rows, ok = rows_of(node_ids, ids)
     if not ok.all():
@@ -493,12 +477,12 @@ def _segment_cards(scene):
         sel = np.flatnonzero(np.isin(els.eid, eids))
         missing = np.setdiff1d(eids, els.eid[sel])
         if missing.size:
-            raise field_error(ld, _target(ld), f"shell {int(missing[0])} is not defined by "
-                              "*ELEMENT_SHELL")
+            raise field_error(ld, load_target(ld), f"shell {int(missing[0])} is not "
+                              "defined by *ELEMENT_SHELL")
         rigid = sel[~np.isin(els.pid[sel], deformable)]
         if rigid.size:
-            raise field_error(ld, _target(ld), f"shell {int(els.eid[rigid[0]])} is of rigid "
-                              f"part {int(els.pid[rigid[0]])}: pressure loads act on "
+            raise field_error(ld, load_target(ld), f"shell {int(els.eid[rigid[0]])} is of "
+                              f"rigid part {int(els.pid[rigid[0]])}: pressure loads act on "
                               "deformable parts only")
         out.append((ld, els.n[sel], els.eid[sel]))
     return out
@@ -510,13 +494,14 @@ def _segment_rows(ld, ids, node_ids):
     ids = np.array(ids, dtype=np.int64).reshape(-1, 4)
     ids[ids[:, 3] == 0, 3] = ids[ids[:, 3] == 0, 2]
     if np.any(ids[:, 2] == 0):
-        raise field_error(ld, _target(ld), "a pressure segment needs three or four nodes "
-                          "(N3 is 0: a line segment of a 2D scene takes no pressure load)")
+        raise field_error(ld, load_target(ld), "a pressure segment needs three or four "
+                          "nodes (N3 is 0: a line segment of a 2D scene takes no pressure "
+                          "load)")
     rows, ok = rows_of(node_ids, ids)
     if not ok.all():
         bad = int(np.flatnonzero(~ok)[0])
         # *LOAD_SEGMENT's own N1-N4 field, else the set or shell field that names it
-        field = f"n{bad % 4 + 1}" if isinstance(ld, LoadSegment) else _target(ld)
+        field = f"n{bad % 4 + 1}" if isinstance(ld, LoadSegment) else load_target(ld)
         where = f"set {ld.ssid}, segment {bad // 4 + 1}: " \
             if isinstance(ld, LoadSegmentSet) else ""
         raise field_error(ld, field, f"{where}node {int(ids.ravel()[bad])} {NOT_FE}")
