@@ -145,8 +145,15 @@ RULES: tuple[Rule, ...] = (
          "(the same adiabat for a smooth flow, not across shocks)", action=WARN),
     *(Rule(cls, name, local_system, LOCAL_WHY.format(f=name.upper(), v="{v}"),
            ok=LOCAL_OK, scene=True)
-      for cls, name in ((k.LoadBody, "cid"), (k.SpcNode, "cid"), (k.SpcSet, "cid"),
-                        (k.InitialVelocity, "icid"), (k.InitialVelocityGeneration, "icid"))),
+      for cls, name in ((k.LoadBody, "cid"), (k.LoadNode, "cid"), (k.SpcNode, "cid"),
+                        (k.SpcSet, "cid"), (k.InitialVelocity, "icid"),
+                        (k.InitialVelocityGeneration, "icid"))),
+    Rule(k.LoadNode, "dof", lambda v: v not in (1, 2, 3, 5, 6, 7),
+         "DOF {v}: a force along x, y, z (1-3) or a moment about x, y, z (5-7) is built; a "
+         "follower force (4) or moment (8) is not", ok="1, 2, 3, 5, 6, 7"),
+    *(Rule(cls, "at", _nonzero, "AT {v:g}: an arrival time is not built; the pressure acts "
+           "from the start (AT 0), its curve read at the run's time", ok="0")
+      for cls in (k.LoadSegment, k.LoadSegmentSet, k.LoadShell)),
     Rule(k.InitialVelocityGeneration, "nx", lambda v: v == -999, "an axis through two nodes "
          "(NX -999) is not modelled; give XC, YC, ZC and the direction NX, NY, NZ"),
     Rule(k.RigidwallPlanar, "offset", _nonzero, "the wall OFFSET is not modelled", ok="0"),
@@ -226,6 +233,9 @@ INERT: tuple[Inert, ...] = (
           "iteration: no beams, no EFUNC"),
     Inert(k.LoadBody, ("lciddr",), "dynamic-relaxation curve: no relaxation phase is run"),
     Inert(k.LoadBody, ("xc", "yc", "zc"), "centre of the angular body loads, not of X/Y/Z"),
+    Inert(k.LoadNode, ("m1", "m2", "m3"), "the nodes that direct a follower force or moment "
+          "(DOF 4 and 8, refused)"),
+    Inert(k.ShellSet, ("da1", "da2", "da3", "da4", "solver"), "set attributes no load reads"),
     Inert(k.DampingGlobal, ("srx", "sry", "srz"), "rotational damping: particles do not "
           "rotate"),
     Inert(k.SpcNode, ("dofrx", "dofry", "dofrz"), "rotations: particles do not rotate"),
@@ -288,7 +298,8 @@ def _records(scene):
     for lst in (scene.mesh_boxes, scene.body_loads, scene.symmetry_planes, scene.spc_nodes,
                 scene.spc_sets, scene.rigidwalls, scene.initial_velocities,
                 scene.velocity_generations, scene.contacts, scene.prescribed_motions,
-                scene.extra_nodes, scene.rigid_merges):
+                scene.extra_nodes, scene.rigid_merges, scene.node_loads, scene.segment_loads,
+                scene.segment_set_loads, scene.shell_loads):
         yield from lst
     yield from scene.structure_sections.values()
 
@@ -349,6 +360,7 @@ def _scene_rules(scene):
     out += _extra_node_rules(scene, structure)
     out += _velocity_generation_rules(scene, structure)
     out += _sph_part_rules(scene, structure)
+    out += _structure_load_rules(scene)
     planes = len(scene.symmetry_planes) + len(scene.rigidwalls)
     if planes > 62:
         rec = (scene.symmetry_planes + scene.rigidwalls)[62]
@@ -484,6 +496,32 @@ def _velocity_generation_rules(scene, structure):
                                    "modelled; give it *INITIAL_VELOCITY on a node set holding "
                                    "all its nodes"))
     return out
+
+
+# the field of each load card that names what it loads
+LOAD_TARGET = {k.LoadSegment: "n1", k.LoadSegmentSet: "ssid"}
+
+
+def load_target(ld):
+    """The field of a *LOAD_NODE, *LOAD_SEGMENT(_SET) or *LOAD_SHELL card that names the
+    nodes, segments or shells it loads."""
+    if isinstance(ld, k.LoadNode):
+        return "nsid" if ld.by_set else "nid"
+    if isinstance(ld, k.LoadShell):
+        return "esid" if ld.by_set else "eid"
+    return LOAD_TARGET[type(ld)]
+
+
+def _structure_load_rules(scene):
+    """Nodal and pressure loads act on the nodes of deformable parts (engine/fe/loads.py):
+    a scene with none has nothing they can load."""
+    loads = scene.structure_loads()
+    if not loads or scene.deformable_parts():
+        return []
+    ld = loads[0]
+    return [field_error(ld, load_target(ld), f"*{keyword_name(ld)} loads the nodes of "
+                        "deformable parts, and the scene has none (SPH particles and rigid "
+                        "parts take no nodal or pressure load)")]
 
 
 def _sph_part_rules(scene, structure):
