@@ -7,10 +7,11 @@ tree is copied, the change made in the copy's source, and the tests most likely 
 there until the first failure; when none of them fails, the whole validation tier (the slow
 tests and the closed-form oracles) runs. A mutant no test catches is a hole in the suite.
 
-The unchanged copy runs every listed test first (so a failure under a mutant is the mutant's)
-and leaves its compiled kernels; a mutant whose file no other kernel module imports starts
-from them (numba recompiles the kernels of the changed file itself, from its own stamp); one
-that changes what other kernels compile in starts from an empty kernel cache.
+Each test that fails under a mutant runs again on the unchanged copy and must pass there, or
+the catch is no catch. The unchanged copy's kernels are compiled first (`sphdyna warm`); a
+mutant whose files no other kernel module imports starts from them (numba recompiles the
+kernels of the changed file itself, from its own stamp); one that changes what other kernels
+compile in starts from an empty kernel cache.
 
     python tests/mutants.py [--only NAME ...] [--work DIR] [--out docs/mutants.md]
 
@@ -315,19 +316,26 @@ def main(argv=None):
     ap.add_argument("--work", default=os.path.join(ROOT, "build", "mutants"))
     ap.add_argument("--out", default=os.path.join(ROOT, "docs", "mutants.md"))
     ap.add_argument("-j", "--jobs", type=int, default=2)
+    ap.add_argument("--baseline", action="store_true",
+                    help="first run every listed test on the unchanged tree (each catch is "
+                    "checked there anyway)")
     a = ap.parse_args(argv)
     chosen = [m for m in MUTANTS if not a.only or any(w.lower() in m.name.lower() for w in a.only)]
     commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT,
                             capture_output=True, text=True).stdout.strip()
     _copy_tree(a.work)
     base_key = _digest(a.work)
-    listed = sorted({t for m in chosen for t in m.tests})
     t0 = time.time()
-    failed, secs, tail = _pytest(a.work, listed, a.jobs)
-    if failed:
-        sys.exit(f"the unchanged tree fails {failed[0]}: no mutant can be judged\n{tail}")
-    print(f"unchanged tree: {len(listed)} listed test groups pass ({secs / 60:.1f} min)",
-          flush=True)
+    # the unchanged tree's kernels, which the mutants of kernel-free files start from
+    subprocess.run([sys.executable, "-m", "sphdyna", "warm", "-q"], cwd=a.work,
+                   env=_env(a.work), check=True)
+    if a.baseline:
+        listed = sorted({t for m in chosen for t in m.tests})
+        failed, secs, tail = _pytest(a.work, listed, a.jobs)
+        if failed:
+            sys.exit(f"the unchanged tree fails {failed[0]}: no mutant can be judged\n{tail}")
+        print(f"unchanged tree: {len(listed)} listed test groups pass ({secs / 60:.1f} min)",
+              flush=True)
     for m in chosen:
         run_mutant(a.work, m, base_key, a.jobs)
         r = m.result
