@@ -141,8 +141,8 @@ def test_tip_force_swings_about_the_euler_bernoulli_deflection(tmp_path):
     """P = 24 N down at the tip, a step, shared as a uniform edge load's nodal shares:
     P / 4 on the corners 17 and 217 (*LOAD_NODE_SET), P / 2 on 117 (*LOAD_NODE_POINT),
     over two first periods: the static deflection P L^3 / (3 EI) = 0.960 mm (shear adds
-    P L / (k G A) = 0.03 %). Measured -0.13 %; band 2 %, mesh discretisation at 16
-    elements. The energy ratio stays within 1e-4 of 1 (measured 5.3e-5: the step rings
+    P L / (k G A) = 0.03 %). Measured -0.13 %; band 0.5 %, the mesh's own error at 16
+    elements (its first period is +0.33 % off Euler-Bernoulli, test_run_fe). The energy ratio stays within 1e-4 of 1 (measured 5.3e-5: the step rings
     the highest modes, which the central difference books least well): the load's work
     is booked."""
     P = 24.0
@@ -154,7 +154,7 @@ def test_tip_force_swings_about_the_euler_bernoulli_deflection(tmp_path):
     ref = -P * L ** 3 / (3.0 * EI)
     print(f"tip force: static {a:.6e} m, Euler-Bernoulli {ref:.6e} m, {a / ref - 1:+.3%}; "
           f"period {period:.6f} s")
-    assert abs(a / ref - 1.0) < 0.02, (a, ref)
+    assert abs(a / ref - 1.0) < 0.005, (a, ref)
     rows = list(csv.DictReader(open(out / "loaded_glstat.csv")))
     ratio = np.array([float(w["energy_ratio"]) for w in rows[1:]])
     work = np.array([float(w["external_work"]) for w in rows])
@@ -166,8 +166,8 @@ def test_tip_force_swings_about_the_euler_bernoulli_deflection(tmp_path):
 def test_uniform_pressure_swings_about_the_euler_bernoulli_deflection(tmp_path):
     """p = 2 kPa on every shell (*LOAD_SHELL_SET of *SET_SHELL_LIST_GENERATE 1-32), a step:
     the normals are +z (N1 N2 N3 N4 counter-clockwise seen from +z), so the strip bends
-    down, q = p W per length, q L^4 / (8 EI) = 0.9375 mm. Measured +0.07 %; band 2 %, mesh
-    discretisation at 16 elements (the nodes take lumped shares of the pressure)."""
+    down, q = p W per length, q L^4 / (8 EI) = 0.9375 mm. Measured +0.07 %; band 0.5 %, the
+    mesh's own error at 16 elements (the nodes take lumped shares of the pressure)."""
     p = 2000.0
     out = _run(tmp_path, "*SET_SHELL_LIST_GENERATE\n         3\n         1        32\n"
                          f"*LOAD_SHELL_SET\n         3         7{p:10.1f}\n")
@@ -176,7 +176,7 @@ def test_uniform_pressure_swings_about_the_euler_bernoulli_deflection(tmp_path):
     ref = -p * W * L ** 4 / (8.0 * EI)
     print(f"pressure: static {a:.6e} m, Euler-Bernoulli {ref:.6e} m, {a / ref - 1:+.3%}; "
           f"period {period:.6f} s")
-    assert abs(a / ref - 1.0) < 0.02, (a, ref)
+    assert abs(a / ref - 1.0) < 0.005, (a, ref)
 
 
 # ------------------------------------------------------------------ refusals
@@ -255,7 +255,7 @@ def test_a_load_without_a_deformable_part_is_refused(tmp_path, command):
 def test_tip_moment_bends_the_strip_as_euler_bernoulli(tmp_path):
     """M = 1 N m about +y at the tip (DOF 6 on the shell nodes: M / 4, M / 2, M / 4), a
     step: a moment about +y turns +x towards -z, so the tip goes down by M L^2 / (2 EI) =
-    0.120 mm. Measured -0.11 %; band 2 %, mesh discretisation at 16 elements. (A step
+    0.120 mm. Measured -0.11 %; band 0.5 %, the mesh's own error at 16 elements. (A step
     moment on the tip's small rotary inertia rings the highest modes, whose energy the
     central difference books to O(1): the energy ratio is held by the ramped load of
     test_ramped_loads_keep_the_energy_ratio.)"""
@@ -268,7 +268,7 @@ def test_tip_moment_bends_the_strip_as_euler_bernoulli(tmp_path):
     ref = -M * L ** 2 / (2.0 * EI)
     print(f"tip moment: static {a:.6e} m, Euler-Bernoulli {ref:.6e} m, {a / ref - 1:+.3%}; "
           f"period {period:.6f} s")
-    assert abs(a / ref - 1.0) < 0.02, (a, ref)
+    assert abs(a / ref - 1.0) < 0.005, (a, ref)
 
 
 RAMP = ("*DEFINE_CURVE\n         7\n                 0.0                 0.0\n"

@@ -315,8 +315,8 @@ def _shell_layers(el, x):
     n = el.sig.shape[1]
     mid = [n // 2] if n % 2 else [n // 2 - 1, n // 2]
     layers = (el.sig[:, mid].mean(axis=1), el.sig[:, 0], el.sig[:, -1])
-    # ShellSet._global: the frame stresses to global Voigt, as the VTU's
-    stress = np.stack([el._global(s) for s in layers], axis=1)
+    # the frame stresses to global Voigt, as the VTU's
+    stress = np.stack([el.global_stress(s) for s in layers], axis=1)
     eps = np.stack([el.epsp[:, mid].mean(axis=1), el.epsp[:, 0], el.epsp[:, -1]], axis=1)
     vol = el.areas(x) * el.thickness
     density = el.eint / np.where(vol > 0, vol, np.inf)

@@ -728,60 +728,43 @@ class SpcSet(Record):
     heading: str = ""
 
 
-@keyword("SET_NODE_LIST")
 @dataclass(kw_only=True)
-class NodeSet(Record):
-    """*SET_NODE_LIST lists ids (``nodes``); _GENERATE gives ``ranges`` of ids, and the set
-    is the ids in them that exist (Scene.node_set)."""
+class ListSet(Record):
+    """What *SET_NODE_LIST, *SET_PART_LIST and *SET_SHELL_LIST share: the set id and its
+    attributes; a listed set's ids (the subclass's array) or, with _GENERATE, ``ranges`` of
+    ids (the set is the ids in them that exist); the card line and column of each id."""
     sid: int
     da1: float = 0.0
     da2: float = 0.0
     da3: float = 0.0
     da4: float = 0.0
     solver: str = "MECH"
-    its: int = 0
-    nodes: np.ndarray = _ints()
     generate: bool = False
     ranges: np.ndarray = field(default_factory=lambda: np.zeros((0, 2), dtype=np.int64))
     member_line: np.ndarray = _ints()   # card line of each listed id
     member_col: np.ndarray = _ints()    # its column, 0 for ID1 .. 7 for ID8
     title: str = ""
+
+
+@keyword("SET_NODE_LIST")
+@dataclass(kw_only=True)
+class NodeSet(ListSet):
+    """Node ids (``nodes``; Scene.node_set)."""
+    its: int = 0
+    nodes: np.ndarray = _ints()
 
 
 @keyword("SET_PART_LIST")
 @dataclass(kw_only=True)
-class PartSet(Record):
-    sid: int
-    da1: float = 0.0
-    da2: float = 0.0
-    da3: float = 0.0
-    da4: float = 0.0
-    solver: str = "MECH"
+class PartSet(ListSet):
     parts: np.ndarray = _ints()
-    generate: bool = False
-    ranges: np.ndarray = field(default_factory=lambda: np.zeros((0, 2), dtype=np.int64))
-    member_line: np.ndarray = _ints()   # card line of each listed id
-    member_col: np.ndarray = _ints()    # its column, 0 for ID1 .. 7 for ID8
-    title: str = ""
 
 
 @keyword("SET_SHELL_LIST")
 @dataclass(kw_only=True)
-class ShellSet(Record):
-    """*SET_SHELL_LIST lists shell element ids (``shells``); _GENERATE gives ``ranges`` of
-    ids, and the set is the shell ids in them that exist (Scene.shell_set)."""
-    sid: int
-    da1: float = 0.0
-    da2: float = 0.0
-    da3: float = 0.0
-    da4: float = 0.0
-    solver: str = "MECH"
+class ShellSet(ListSet):
+    """Shell element ids (``shells``; Scene.shell_set)."""
     shells: np.ndarray = _ints()
-    generate: bool = False
-    ranges: np.ndarray = field(default_factory=lambda: np.zeros((0, 2), dtype=np.int64))
-    member_line: np.ndarray = _ints()   # card line of each listed id
-    member_col: np.ndarray = _ints()    # its column, 0 for ID1 .. 7 for ID8
-    title: str = ""
 
 
 @keyword("RIGIDWALL_PLANAR")

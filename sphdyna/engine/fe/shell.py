@@ -507,7 +507,7 @@ class ShellSet:
         e = int(np.argmin(out))
         return float(out[e]), e
 
-    def _global(self, s):
+    def global_stress(self, s):
         """Voigt (xx, yy, zz, xy, yz, zx) in global axes of frame stresses s (ne, 3), the
         transverse shear Q / t added."""
         t = self.thickness
@@ -528,8 +528,8 @@ class ShellSet:
         q = np.sqrt(s[..., 0] ** 2 + s[..., 1] ** 2 - s[..., 0] * s[..., 1]
                     + 3.0 * s[..., 2] ** 2)
         mid = 0.5 * np.einsum("i,eic->ec", self.wgt, s)
-        return {"mid": self._global(mid), "top": self._global(s[:, -1]),
-                "bottom": self._global(s[:, 0]), "von_mises": q.max(axis=1),
+        return {"mid": self.global_stress(mid), "top": self.global_stress(s[:, -1]),
+                "bottom": self.global_stress(s[:, 0]), "von_mises": q.max(axis=1),
                 "eps_p": self.epsp.max(axis=1), "thickness": self.thickness,
                 "eroded": self.eroded.astype(bool)}
 
