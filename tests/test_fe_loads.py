@@ -137,6 +137,7 @@ def _run(tmp_path, extra, end="0.0615"):
     return out
 
 
+@pytest.mark.slow
 def test_tip_force_swings_about_the_euler_bernoulli_deflection(tmp_path):
     """P = 24 N down at the tip, a step, shared as a uniform edge load's nodal shares:
     P / 4 on the corners 17 and 217 (*LOAD_NODE_SET), P / 2 on 117 (*LOAD_NODE_POINT),
@@ -163,6 +164,7 @@ def test_tip_force_swings_about_the_euler_bernoulli_deflection(tmp_path):
     assert np.abs(ratio - 1.0).max() < 1e-4, ratio
 
 
+@pytest.mark.slow
 def test_uniform_pressure_swings_about_the_euler_bernoulli_deflection(tmp_path):
     """p = 2 kPa on every shell (*LOAD_SHELL_SET of *SET_SHELL_LIST_GENERATE 1-32), a step:
     the normals are +z (N1 N2 N3 N4 counter-clockwise seen from +z), so the strip bends
@@ -252,6 +254,7 @@ def test_a_load_without_a_deformable_part_is_refused(tmp_path, command):
     assert "*LOAD_NODE_POINT field NID" in r.stderr and "the scene has none" in r.stderr
 
 
+@pytest.mark.slow
 def test_tip_moment_bends_the_strip_as_euler_bernoulli(tmp_path):
     """M = 1 N m about +y at the tip (DOF 6 on the shell nodes: M / 4, M / 2, M / 4), a
     step: a moment about +y turns +x towards -z, so the tip goes down by M L^2 / (2 EI) =
@@ -275,6 +278,7 @@ RAMP = ("*DEFINE_CURVE\n         7\n                 0.0                 0.0\n"
         "                0.01                 1.0\n                10.0                 1.0\n")
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("dof, sf, measured", [(3, -24.0, 8.2e-7), (6, 1.0, 3.5e-7)])
 def test_ramped_loads_keep_the_energy_ratio(tmp_path, dof, sf, measured):
     """A tip force (DOF 3) or moment (DOF 6) ramped up over 10 ms, FEModel's own cycle over
