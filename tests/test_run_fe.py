@@ -163,3 +163,37 @@ def test_nodout_writes_a_deformable_part_s_nodes(tmp_path):
     root = [w for w in nod if w["node"] == "1"]
     assert max(abs(float(w["dz"])) for w in tip) > 5e-6   # the mode: 2e-3 / omega at the tip
     assert all(float(w[c]) == 0.0 for w in root for c in ("dx", "dz", "vz", "az"))
+
+
+def test_a_perfectly_plastic_strip_pulled_past_yield_stays_on_the_yield_surface(tmp_path):
+    """The cantilever strip as *MAT_PLASTIC_KINEMATIC (SIGY 100 MPa, no hardening) pulled
+    along its length by a step force of 1.5 x the yield load SIGY W t at its free end
+    (*LOAD_NODE_SET, the end's nodes sharing it 1 : 2 : 1): the membrane stress reaches the
+    yield stress, and every yielding shell holds von Mises = SIGY, the plane-stress return's
+    closed form (measured: 30 of the 32 shells yield, von Mises / SIGY = 1 to 1e-12); none
+    is above it."""
+    sigy, w = 1.0e8, 0.0625
+    p = 1.5 * sigy * w * T
+    text = open(os.path.join(DECKS, "fe_cantilever.k")).read()
+    elastic = "*MAT_ELASTIC\n$#     mid        ro         e        pr\n         1    7850.0    2.0E11       0.0\n"
+    assert elastic in text
+    text = text.replace(elastic, "*MAT_PLASTIC_KINEMATIC\n"
+                        f"{1:>10d}{7850.0:>10.1f}{2.0e11:>10.3e}{0.0:>10.1f}{sigy:>10.3e}"
+                        f"{0.0:>10.1f}{0.0:>10.1f}\n")
+    loads = ("*DEFINE_CURVE\n         9\n                 0.0                 1.0\n"
+             "                 1.0                 1.0\n"
+             "*SET_NODE_LIST\n         9\n        17       217\n"
+             f"*LOAD_NODE_SET\n         9         1         9{p / 4:10.2f}\n"
+             f"*LOAD_NODE_POINT\n       117         1         9{p / 2:10.2f}\n")
+    deck = tmp_path / "plastic_strip.k"
+    deck.write_text(text.replace("*END", loads + "*END"))
+    r = sphdyna("run", deck, "--out", tmp_path / "o", "--end-time", "3e-4")
+    assert r.returncode == 0, r.stderr
+    m = meshio.read(read_pvd(tmp_path / "o" / "plastic_strip_surfaces.pvd")[-1][1])
+    vm = np.concatenate([np.ravel(c) for c in m.cell_data["von_mises"]])
+    eps = np.concatenate([np.ravel(c) for c in m.cell_data["effective_plastic_strain"]])
+    print(f"yielding shells {(eps > 0).sum()} of {eps.size}, von Mises max / SIGY "
+          f"{vm.max() / sigy:.12f}, eps_p max {eps.max():.3e}")
+    assert (eps > 0).sum() >= 8
+    assert vm.max() == pytest.approx(sigy, rel=1e-6)
+    assert np.median(vm[eps > 0]) > 0.99 * sigy

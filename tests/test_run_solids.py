@@ -199,6 +199,27 @@ def test_stress_fields_in_the_states(bar_run):
     assert np.all(vm >= 0) and np.isfinite(vm).all()
 
 
+def test_a_perfectly_plastic_bar_holds_its_stress_on_the_yield_surface(tmp_path):
+    """The strip of test_elastic_wave_speed as *MAT_PLASTIC_KINEMATIC with SIGY = 5 MPa and
+    no hardening: the elastic pulse would carry a von Mises stress of (1 - 2 nu) / (1 - nu)
+    rho c v0 / 2 = 13.1 MPa in uniaxial strain, so the bar yields, and every yielding
+    particle's stress lies on the yield surface: von Mises = SIGY (the radial return's
+    closed form) to round-off, none above it."""
+    sigy = 5.0e6
+    deck = V.bar_deck(tmp_path / "bar.k")
+    text = open(deck).read().replace("*MAT_ELASTIC\n" + f10(1, RO, E, NU),
+                                     "*MAT_PLASTIC_KINEMATIC\n" + f10(1, RO, E, NU, sigy, 0.0))
+    assert "*MAT_PLASTIC_KINEMATIC" in text
+    open(deck, "w").write(text)
+    r = sphdyna("run", deck, "--out", tmp_path / "o")
+    assert r.returncode == 0, r.stderr
+    m = meshio.read(read_pvd(tmp_path / "o" / "bar.pvd")[-1][1])
+    vm, eps = m.point_data["von_mises"], m.point_data["effective_plastic_strain"]
+    assert (eps > 0).sum() > 100
+    assert vm.max() == pytest.approx(sigy, rel=1e-6)
+    assert np.median(vm[eps > 0]) > 0.9 * sigy
+
+
 # ------------------------------------------------------------------ LS-DYNA's 2D SPH unit test
 
 def test_lsdyna_unit_test_runs_unchanged(tmp_path):
