@@ -151,7 +151,10 @@ def _copy_tree(work):
         for name in os.listdir(work):
             if name not in (".numba_cache", ".logs"):
                 path = os.path.join(work, name)
-                shutil.rmtree(path) if os.path.isdir(path) else os.remove(path)
+                if os.path.isdir(path) and not os.path.islink(path):
+                    shutil.rmtree(path)
+                else:
+                    os.remove(path)
     for rel in _tracked(ROOT):
         src, dst = os.path.join(ROOT, rel), os.path.join(work, rel)
         os.makedirs(os.path.dirname(dst), exist_ok=True)
@@ -293,8 +296,8 @@ def report(path, results):
              "Each row is the engine with one change (tests/mutants.py holds the edits). "
              "\"Caught by\" is the first test that failed with the change made: the listed "
              "tests run first, the whole validation tier (`-m slow` and the closed-form "
-             "oracles) when none of them fails. Minutes on 2 shared cores, compiling "
-             "included.", "",
+             "oracles) when none of them fails; the test that failed then passed again on "
+             "the unchanged tree. Minutes on 2 shared cores, compiling included.", "",
              "| mutant | what it changes | files | caught by | minutes | run at |",
              "|---|---|---|---|---|---|"]
     for m in MUTANTS:
@@ -319,7 +322,13 @@ def main(argv=None):
     ap.add_argument("--baseline", action="store_true",
                     help="first run every listed test on the unchanged tree (each catch is "
                     "checked there anyway)")
+    ap.add_argument("--report", action="store_true",
+                    help="only write the table again from the kept results")
     a = ap.parse_args(argv)
+    store = os.path.splitext(a.out)[0] + ".json"
+    if a.report:
+        report(a.out, json.load(open(store)))
+        return
     chosen = [m for m in MUTANTS if not a.only or any(w.lower() in m.name.lower() for w in a.only)]
     commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT,
                             capture_output=True, text=True).stdout.strip()
@@ -341,7 +350,6 @@ def main(argv=None):
         r = m.result
         print(f"{m.name}: {r.get('caught') or 'NOT CAUGHT ' + r.get('note', '')} "
               f"({r['seconds'] / 60:.1f} min, kernel cache {r.get('cache', '-')})", flush=True)
-    store = os.path.splitext(a.out)[0] + ".json"
     results = json.load(open(store)) if os.path.exists(store) else {}
     for m in chosen:
         results[m.name] = dict(m.result) | dict(
