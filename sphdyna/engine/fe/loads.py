@@ -41,10 +41,7 @@ class Loads:
         # (segment indices, shell set, its element rows) of *LOAD_SHELL segments: an eroded
         # shell takes no more pressure (its element is gone from the mesh)
         self.shells = []
-        # each segment node's share of the segment's force: 1/4 on a quad, 1/3 on a
-        # triangle's three nodes and none on its repeated N4
-        self._share = np.where(self.tri[:, None], np.array([1.0, 1.0, 1.0, 0.0]) / 3.0,
-                               0.25)
+        self._share = shares(self.tri)
 
     def __bool__(self):
         return bool(self.rows.size or self.conn.shape[0])
@@ -84,6 +81,12 @@ class Loads:
         return np.concatenate([self.rows, seg]), src
 
 
+def shares(tri):
+    """Each segment node's share of its segment's force (s, 4): 1/4 on a quad, 1/3 on a
+    triangle's three nodes and none on its repeated N4."""
+    return np.where(tri[:, None], np.array([1.0, 1.0, 1.0, 0.0]) / 3.0, 0.25)
+
+
 def area_vectors(x, conn, tri):
     """A of each segment (s, 3) at x: 1/2 (x3 - x1) x (x4 - x2) for a quad, 1/2 (x2 - x1)
     x (x3 - x1) for a triangle (module docstring)."""
@@ -97,6 +100,6 @@ def segment_forces(x, conn, tri, p, share=None):
     """(s, 4, 3) the force on each node of each segment under pressure p (s,): -p A x
     share (positive pressure against the right-hand normal)."""
     if share is None:
-        share = np.where(tri[:, None], np.array([1.0, 1.0, 1.0, 0.0]) / 3.0, 0.25)
+        share = shares(tri)
     total = -p[:, None] * area_vectors(x, conn, tri)
     return share[:, :, None] * total[:, None, :]
